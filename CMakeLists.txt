@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.25)
+project(declash VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(DECLASH_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(DECLASH_ENABLE_AVX2 "Compile everything for x86-64-v3 (AVX2); kernels dispatch at run time anyway" OFF)
+option(DECLASH_FP_CONTRACT_OFF "Forbid FMA contraction so every ISA gives the same bits" ON)
+option(DECLASH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DECLASH_BUILD_PERF "Build the Google Benchmark programs" ON)
+option(DECLASH_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+# the engine version and commit go into provenance
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE DECLASH_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DECLASH_GIT_COMMIT)
+  set(DECLASH_GIT_COMMIT "unknown")
+endif()
+
+add_library(declash_warnings INTERFACE)
+target_compile_options(declash_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Wno-sign-conversion)
+if(DECLASH_WARNINGS_AS_ERRORS)
+  target_compile_options(declash_warnings INTERFACE -Werror)
+endif()
+
+# -fno-math-errno lets GCC vectorise sqrt (DESIGN §5); no -ffast-math: NaN checks and bits must hold.
+add_compile_options(-fno-math-errno)
+if(DECLASH_FP_CONTRACT_OFF)
+  add_compile_options(-ffp-contract=off)
+endif()
+if(DECLASH_ENABLE_AVX2)
+  add_compile_options(-march=x86-64-v3)
+endif()
+
+# RelWithDebInfo keeps DECLASH_ASSERT (no NDEBUG), as Box2D does; Release drops it.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g")
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O3 -g")
+
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(engine)
+if(EXISTS ${CMAKE_SOURCE_DIR}/io/CMakeLists.txt)
+  add_subdirectory(io)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/datasets/CMakeLists.txt)
+  add_subdirectory(datasets)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
+
+if(DECLASH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(DECLASH_BUILD_PERF AND EXISTS ${CMAKE_SOURCE_DIR}/perf/CMakeLists.txt)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(perf)
+endif()
+if(DECLASH_BUILD_FUZZERS AND EXISTS ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
+endif()

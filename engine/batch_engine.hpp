@@ -1,0 +1,51 @@
+#pragma once
+// The batched structure-of-arrays engine: what the pipeline calls, one instance per worker thread.
+// Frames arrive as AoS quaternions [n][J][4] in (w, x, y, z) order (io/ permutes from the file's order);
+// inside, batches of B frames are laid out [joint][component][frame] so every kernel is a frame loop
+// the compiler vectorises. All buffers are allocated by the constructor; check() and repair() allocate
+// nothing. Results are bit-identical whatever n and B are (no lane ever sees another frame's data).
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "engine/frame_stats.hpp"
+#include "engine/params.hpp"
+#include "engine/skeleton.hpp"
+
+namespace declash::engine {
+
+// Counters of the capsule broadphase, in pair-frames (one capsule pair in one frame).
+struct BroadphaseCounters {
+  std::int64_t tested = 0;  // pair-frames that reached the exact segment distance
+  std::int64_t culled = 0;  // pair-frames the conservative bound removed
+};
+
+class BatchEngine {
+ public:
+  // max_joints bounds every skeleton passed later; batch_frames is B.
+  BatchEngine(const Params& params, int max_joints, int batch_frames);
+  ~BatchEngine();
+  BatchEngine(const BatchEngine&) = delete;
+  BatchEngine& operator=(const BatchEngine&) = delete;
+
+  // Detection only. rotations: [n][J][4] wxyz; stats: [n] (before == after, steps 0, status clean or
+  // invalid or, for colliding frames, unchanged). pair_hits[k] += 1 for every frame where pair k
+  // penetrates (size skel.num_pairs()).
+  void check(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
+             std::span<std::int64_t> pair_hits);
+
+  // Detection, then repair of the colliding frames in place with params.method. Clean and invalid frames
+  // are left bit-identical. pair_hits_before / pair_hits_after as in check(), before and after repair.
+  void repair(const Skeleton& skel, std::span<float> rotations, std::span<FrameStats> stats,
+              std::span<std::int64_t> pair_hits_before, std::span<std::int64_t> pair_hits_after);
+
+  BroadphaseCounters broadphase_counters() const;
+  int batch_frames() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace declash::engine

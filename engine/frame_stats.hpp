@@ -1,0 +1,34 @@
+#pragma once
+// Per-frame results of detection and repair, as the statistics need them.
+
+#include <cstdint>
+
+namespace declash::engine {
+
+// Stored in /stats/frames/status; the names are written as an attribute, so keep values stable.
+enum class FrameStatus : std::uint8_t {
+  clean = 0,      // E = 0 before repair: the frame is returned bit-identical
+  repaired = 1,   // deepest remaining penetration <= tolerance
+  reduced = 2,    // E fell, but not under the tolerance
+  unchanged = 3,  // E did not fall
+  invalid = 4,    // NaN, infinite, zero or non-unit quaternions: passed through untouched
+  smoothed = 5,   // clean, but moved by the temporal falloff of a nearby repair (method separate)
+};
+inline constexpr int kFrameStatusCount = 6;
+const char* status_name(FrameStatus s);
+
+struct EnergyParts {
+  float sphere = 0.0f;       // sum of squared sphere penetrations, m^2
+  float capsule = 0.0f;      // sum of squared capsule penetrations, m^2 (before lambda)
+  float total = 0.0f;        // sphere + lambda * capsule
+  float penetration = 0.0f;  // deepest single penetration, meters (0 when clean)
+};
+
+struct FrameStats {
+  EnergyParts before;
+  EnergyParts after;
+  std::int32_t steps = 0;    // gradient steps taken
+  FrameStatus status = FrameStatus::clean;
+};
+
+}  // namespace declash::engine

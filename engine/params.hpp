@@ -1,0 +1,39 @@
+#pragma once
+// Every tunable of detection and repair, with the seed method's defaults (DESIGN §1).
+
+#include <cstdint>
+#include <string>
+
+namespace declash::engine {
+
+enum class Method : std::uint8_t {
+  seed,      // DESIGN §1.6 exactly: fixed-step Riemannian gradient descent, 120 steps
+  separate,  // margin, line search, pose prior, temporal falloff (issue 7)
+};
+
+const char* method_name(Method m);
+// Parses "seed" / "separate"; returns false on anything else.
+bool parse_method(const std::string& text, Method& out);
+
+struct Params {
+  float rho = 0.04f;            // sphere radius per meter of bone length
+  float lambda = 1.0f;          // weight of the capsule energy
+  int exclude_depth = 2;        // joint pairs at tree distance <= this are never tested; siblings too
+  float step_size = 0.05f;      // eta of the gradient step
+  int steps = 120;              // gradient steps per colliding frame
+  float tolerance = 1e-4f;      // meters: deepest penetration at or under this counts as repaired
+  bool exclude_rest_overlaps = false;  // also drop pairs that already overlap in the rest pose
+  Method method = Method::seed;
+
+  // frame validity: a quaternion with |q| outside [1 - tol, 1 + tol], zero or non-finite makes the
+  // frame `invalid` (passed through untouched) unless renormalize is set and |q| is finite and nonzero
+  float quat_norm_tolerance = 1e-3f;
+  bool renormalize = false;
+
+  // method `separate` only
+  float margin = 1e-3f;         // meters of clearance the optimiser aims for
+  float prior_weight = 0.01f;   // weight of the stay-close-to-the-original term
+  int falloff_frames = 6;       // half-width of the temporal blending window
+};
+
+}  // namespace declash::engine

@@ -1,0 +1,36 @@
+#pragma once
+// The abstract frame source and sink the pipeline runs between. io/ implements them for HDF5 and BVH;
+// tests implement them in memory. Calls come from the pipeline's serial stages only, one at a time
+// per object, in frame order.
+
+#include <cstdint>
+#include <span>
+
+#include "engine/frame_stats.hpp"
+#include "engine/pipeline/motion.hpp"
+
+namespace declash::engine {
+
+struct RunSummary;  // engine/pipeline/run_summary.hpp
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  virtual const MotionHeader& header() const = 0;
+  // Preferred shard alignment in frames (the HDF5 chunk length); shards are multiples of it.
+  virtual std::int64_t chunk_frames() const = 0;
+  // Fills out with frames [begin, begin + count), resizing it. Throws on I/O failure or bad data.
+  virtual void read(std::int64_t begin, std::int64_t count, FrameBlock& out) = 0;
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  // Frames [block.begin, block.begin + block.count) and their stats, in order, each exactly once.
+  virtual void write(const FrameBlock& block, std::span<const FrameStats> stats) = 0;
+  // Called once after the last write with everything the statistics need; the sink commits here
+  // (for a file: write statistics, close, rename the temporary into place).
+  virtual void finish(const RunSummary& summary) = 0;
+};
+
+}  // namespace declash::engine

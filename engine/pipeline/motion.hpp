@@ -1,0 +1,42 @@
+#pragma once
+// In-memory description of a motion dataset and blocks of its frames, independent of any file format.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/skeleton.hpp"
+
+namespace declash::engine {
+
+struct ClipInfo {
+  std::string name;
+  std::int64_t start = 0;   // first frame in the concatenated frame arrays
+  std::int64_t length = 0;  // frames
+  float fps = 0.0f;
+};
+
+struct MotionHeader {
+  SkeletonSpec skeleton;
+  std::vector<ClipInfo> clips;            // sorted by start, non-overlapping, within [0, num_frames)
+  std::vector<float> clip_joint_offset;   // [K*J*3] per-clip bone offsets, or empty
+  std::int64_t num_frames = 0;
+  int num_joints() const { return static_cast<int>(skeleton.joint_parent.size()); }
+};
+
+// A contiguous range of frames. Quaternions are (w, x, y, z) whatever the file stores.
+struct FrameBlock {
+  std::int64_t begin = 0;                // global index of the first frame
+  std::int64_t count = 0;                // frames held
+  std::vector<float> local_rotation;     // [count][J][4] wxyz
+  std::vector<float> root_translation;   // [count][3]
+
+  // Sizes the arrays for count frames of J joints; keeps capacity, so reuse allocates nothing.
+  void resize(std::int64_t frames, int joints) {
+    count = frames;
+    local_rotation.resize(static_cast<std::size_t>(frames) * static_cast<std::size_t>(joints) * 4);
+    root_translation.resize(static_cast<std::size_t>(frames) * 3);
+  }
+};
+
+}  // namespace declash::engine

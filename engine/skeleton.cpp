@@ -1,0 +1,140 @@
+#include "engine/skeleton.hpp"
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "engine/assert.hpp"
+#include "engine/segment_distance.hpp"
+
+namespace declash::engine {
+namespace {
+
+std::string joint_label(const SkeletonSpec& spec, std::size_t j) {
+  std::string label = "joint " + std::to_string(j);
+  if (j < spec.joint_name.size()) label += " (" + spec.joint_name[j] + ")";
+  return label;
+}
+
+Eigen::Vector3d offset_of(const std::vector<float>& offset, int j) {
+  return {offset[3 * j], offset[3 * j + 1], offset[3 * j + 2]};
+}
+
+// rest pose (all rotations identity): each joint sits at the sum of offsets down from the root
+std::vector<Eigen::Vector3d> rest_positions(const Skeleton& skel) {
+  std::vector<Eigen::Vector3d> x(skel.num_joints, Eigen::Vector3d::Zero());
+  for (int j = 1; j < skel.num_joints; ++j) x[j] = x[skel.joint_parent[j]] + offset_of(skel.joint_offset, j);
+  return x;
+}
+
+bool bones_share_joint(const std::vector<std::int32_t>& parent, int m, int n) {
+  return m == n || parent[m] == parent[n] || parent[m] == n || parent[n] == m;
+}
+
+}  // namespace
+
+std::string validate_skeleton(const SkeletonSpec& spec) {
+  const std::size_t joints = spec.joint_parent.size();
+  if (joints == 0) return "the skeleton has no joints";
+  if (spec.joint_name.size() != joints)
+    return "expected " + std::to_string(joints) + " joint names, got " + std::to_string(spec.joint_name.size());
+  if (spec.joint_offset.size() != 3 * joints)
+    return "expected " + std::to_string(3 * joints) + " offset values, got " + std::to_string(spec.joint_offset.size());
+  if (!spec.joint_radius.empty() && spec.joint_radius.size() != joints)
+    return "expected " + std::to_string(joints) + " radii, got " + std::to_string(spec.joint_radius.size());
+  if (spec.joint_parent[0] != -1)
+    return joint_label(spec, 0) + ": the root must have parent -1, got " + std::to_string(spec.joint_parent[0]);
+  for (std::size_t j = 1; j < joints; ++j) {
+    const std::int32_t p = spec.joint_parent[j];
+    if (p < 0 || static_cast<std::size_t>(p) >= joints)
+      return joint_label(spec, j) + ": parent " + std::to_string(p) + " is not a joint index in [0, " +
+             std::to_string(joints) + ") (only joint 0 may be a root)";
+    if (static_cast<std::size_t>(p) >= j)
+      return joint_label(spec, j) + ": parent " + std::to_string(p) +
+             " does not come before it (parents must precede children)";
+  }
+  for (std::size_t k = 0; k < spec.joint_offset.size(); ++k)
+    if (!std::isfinite(spec.joint_offset[k]))
+      return joint_label(spec, k / 3) + ": offset component " + std::to_string(k % 3) + " is not finite";
+  for (std::size_t j = 0; j < spec.joint_radius.size(); ++j)
+    if (!std::isfinite(spec.joint_radius[j]) || spec.joint_radius[j] < 0.0f)
+      return joint_label(spec, j) + ": sphere radius must be finite and >= 0";
+  return {};
+}
+
+int tree_distance(const std::vector<std::int32_t>& parent, int i, int j) {
+  // parents precede children, so the larger index is never an ancestor of the smaller: climb it
+  int distance = 0;
+  while (i != j) {
+    if (i > j) i = parent[i];
+    else j = parent[j];
+    ++distance;
+  }
+  return distance;
+}
+
+Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
+  DECLASH_ASSERT(validate_skeleton(spec).empty());
+  Skeleton skel;
+  skel.num_joints = static_cast<int>(spec.joint_parent.size());
+  skel.joint_name = spec.joint_name;
+  skel.joint_parent = spec.joint_parent;
+  skel.joint_offset = spec.joint_offset;
+  const int joints = skel.num_joints;
+
+  // radii: r_j = rho |t_j|; the root uses its rest offset, never a frame's root translation
+  skel.joint_radius.resize(joints);
+  skel.bone_length.assign(joints, 0.0f);
+  for (int j = 0; j < joints; ++j) {
+    const float length = static_cast<float>(offset_of(spec.joint_offset, j).norm());
+    if (j > 0) skel.bone_length[j] = length;
+    skel.joint_radius[j] = spec.joint_radius.empty() ? params.rho * length : spec.joint_radius[j];
+  }
+
+  const std::vector<Eigen::Vector3d> rest = rest_positions(skel);
+  auto sphere_overlaps_at_rest = [&](int i, int j) {
+    return (rest[i] - rest[j]).norm() < double(skel.joint_radius[i]) + double(skel.joint_radius[j]);
+  };
+  auto capsule_overlaps_at_rest = [&](int m, int n) {
+    const auto closest = closest_segment_segment<double>(rest[skel.joint_parent[m]], rest[m],
+                                                         rest[skel.joint_parent[n]], rest[n]);
+    return closest.distance < double(skel.capsule_radius(m)) + double(skel.capsule_radius(n));
+  };
+
+  // joint pairs: far enough apart in the tree, and never siblings (they sit side by side by construction)
+  for (int i = 0; i < joints; ++i) {
+    for (int j = i + 1; j < joints; ++j) {
+      const bool siblings = i > 0 && skel.joint_parent[i] == skel.joint_parent[j];
+      if (siblings || tree_distance(skel.joint_parent, i, j) <= params.exclude_depth) continue;
+      if (params.exclude_rest_overlaps && sphere_overlaps_at_rest(i, j)) {
+        skel.rest_excluded_sphere_pairs.push_back({i, j});
+        continue;
+      }
+      skel.sphere_pairs.push_back({i, j});
+    }
+  }
+  // bone pairs that share no joint
+  for (int m = 1; m < joints; ++m) {
+    for (int n = m + 1; n < joints; ++n) {
+      if (bones_share_joint(skel.joint_parent, m, n)) continue;
+      if (params.exclude_rest_overlaps && capsule_overlaps_at_rest(m, n)) {
+        skel.rest_excluded_capsule_pairs.push_back({m, n});
+        continue;
+      }
+      skel.capsule_pairs.push_back({m, n});
+    }
+  }
+  return skel;
+}
+
+std::string pair_name(const Skeleton& skel, int k) {
+  const int spheres = static_cast<int>(skel.sphere_pairs.size());
+  if (k < spheres) {
+    const JointPair p = skel.sphere_pairs[k];
+    return skel.joint_name[p.i] + " ~ " + skel.joint_name[p.j];
+  }
+  const BonePair p = skel.capsule_pairs[k - spheres];
+  auto bone = [&](int b) { return skel.joint_name[skel.joint_parent[b]] + "-" + skel.joint_name[b]; };
+  return bone(p.m) + " ~ " + bone(p.n);
+}
+
+}  // namespace declash::engine

@@ -1,0 +1,66 @@
+#pragma once
+// The immutable model of one body: topology, rest offsets, radii and the pair tables, built once
+// per skeleton (or per clip, where clips carry their own bone offsets) and shared by every kernel.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/params.hpp"
+
+namespace declash::engine {
+
+// What a file describes, before validation.
+struct SkeletonSpec {
+  std::vector<std::string> joint_name;   // [J]
+  std::vector<std::int32_t> joint_parent;  // [J], -1 for the root (joint 0), parents before children
+  std::vector<float> joint_offset;       // [J*3] rest local translations, meters; joint 0's is the rest root offset
+  std::vector<float> joint_radius;       // [J] explicit sphere radii (meters), or empty for the rho rule
+};
+
+// A pair of joints tested as spheres.
+struct JointPair {
+  std::int32_t i;
+  std::int32_t j;
+};
+
+// A pair of bones tested as capsules; bone m is the segment [x_parent(m), x_m] of non-root joint m.
+struct BonePair {
+  std::int32_t m;
+  std::int32_t n;
+};
+
+// Empty when the spec is a valid single tree in parents-first order with consistent sizes and finite,
+// non-negative values; otherwise a message naming the offending joint, e.g.
+// "joint 7 (L_Wrist): parent 9 does not come before it".
+std::string validate_skeleton(const SkeletonSpec& spec);
+
+// Number of edges between joints i and j in the tree.
+int tree_distance(const std::vector<std::int32_t>& parent, int i, int j);
+
+struct Skeleton {
+  int num_joints = 0;
+  std::vector<std::string> joint_name;
+  std::vector<std::int32_t> joint_parent;
+  std::vector<float> joint_offset;   // [J*3]
+  std::vector<float> joint_radius;   // [J] sphere radius, meters
+  std::vector<float> bone_length;    // [J] |offset_j| for non-root joints, 0 for the root
+
+  std::vector<JointPair> sphere_pairs;   // tree distance > exclude_depth, never siblings
+  std::vector<BonePair> capsule_pairs;   // bones that share no joint
+  // pairs removed because they overlap in the rest pose (only with Params::exclude_rest_overlaps)
+  std::vector<JointPair> rest_excluded_sphere_pairs;
+  std::vector<BonePair> rest_excluded_capsule_pairs;
+
+  float capsule_radius(int bone) const { return joint_radius[joint_parent[bone]]; }
+  int num_pairs() const { return static_cast<int>(sphere_pairs.size() + capsule_pairs.size()); }
+};
+
+// Builds radii and pair tables. Precondition: validate_skeleton(spec) is empty (asserted).
+Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params);
+
+// Human-readable name of pair index k in [0, num_pairs()): sphere pairs first, then capsule pairs,
+// e.g. "L_Knee ~ R_Knee" or "L_Hip-L_Knee ~ R_Hip-R_Knee".
+std::string pair_name(const Skeleton& skel, int k);
+
+}  // namespace declash::engine

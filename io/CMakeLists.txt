@@ -1,0 +1,9 @@
+# HDF5 and BVH readers and writers; implements the engine's frame source and sink.
+file(GLOB DECLASH_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT DECLASH_IO_SOURCES)
+  return()
+endif()
+add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
+target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 declash_warnings)
+target_compile_definitions(declash_io PRIVATE
+  DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")

@@ -1,0 +1,32 @@
+# One GoogleTest executable per module; each file tests the source file of the same name.
+set(DECLASH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/datasets/real" CACHE PATH
+    "Real public motion data; tests that need it skip, with the reason, where it is absent")
+
+function(declash_test_suite name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name}_tests ${sources})
+  target_link_libraries(${name}_tests PRIVATE ${ARGN} GTest::gtest_main declash_warnings)
+  target_compile_definitions(${name}_tests PRIVATE
+    DECLASH_SHARED_DATA="${DECLASH_SHARED_DATA}"
+    DECLASH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DECLASH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+declash_test_suite(engine declash_engine)
+if(TARGET declash_io)
+  declash_test_suite(io declash_io declash_datasets)
+endif()
+if(TARGET declash_pipeline AND TARGET declash_io)
+  declash_test_suite(pipeline declash_pipeline declash_io declash_datasets)
+endif()
+if(TARGET declash)
+  declash_test_suite(cli declash_io declash_datasets)
+  if(TARGET cli_tests)
+    add_dependencies(cli_tests declash)
+    target_compile_definitions(cli_tests PRIVATE DECLASH_EXE="$<TARGET_FILE:declash>")
+  endif()
+endif()
