@@ -31,7 +31,9 @@ endif()
 
 add_library(declash_warnings INTERFACE)
 target_compile_options(declash_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Wno-sign-conversion)
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Wno-sign-conversion
+  # GCC 12 false positives inside libstdc++ std::string at -O3 (GCC bug 105329)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(DECLASH_WARNINGS_AS_ERRORS)
   target_compile_options(declash_warnings INTERFACE -Werror)
 endif()

@@ -39,35 +39,39 @@ engine::SkeletonSpec smpl24_skeleton() {
 
 engine::SkeletonSpec robot_skeleton() {
   engine::SkeletonSpec spec;
-  // joint, parent, offset (meters, Z up), link radius
+  // joint, parent, offset (meters, Z up), link radius. A joint's radius is its sphere and the capsule
+  // radius of the bones to its children, so the short motor links (hip yaw/roll, shoulder pitch/roll)
+  // and the pelvis and torso struts get thin radii: with thick ones neighbouring links overlap at rest.
+  // The torso joint sits 10 cm above the pelvis (H1 has it at the pelvis) so that the torso and hip
+  // struts do not meet in a point, which would collide in every pose.
   struct Joint {
     const char* name;
     int parent;
     float x, y, z, radius;
   };
   const Joint joints[] = {
-      {"pelvis", -1, 0.0f, 0.0f, 1.05f, 0.10f},
-      {"left_hip_yaw", 0, 0.0f, 0.0875f, -0.1742f, 0.06f},
-      {"left_hip_roll", 1, 0.0395f, 0.0f, 0.0f, 0.06f},
+      {"pelvis", -1, 0.0f, 0.0f, 1.05f, 0.03f},
+      {"left_hip_yaw", 0, 0.0f, 0.0875f, -0.1742f, 0.03f},
+      {"left_hip_roll", 1, 0.0395f, 0.0f, 0.0f, 0.008f},
       {"left_hip_pitch", 2, 0.0f, 0.1154f, 0.0f, 0.06f},
       {"left_knee", 3, 0.0f, 0.0f, -0.4f, 0.05f},
       {"left_ankle", 4, 0.0f, 0.0f, -0.4f, 0.04f},
       {"left_toe", 5, 0.12f, 0.0f, -0.06f, 0.03f},
-      {"right_hip_yaw", 0, 0.0f, -0.0875f, -0.1742f, 0.06f},
-      {"right_hip_roll", 7, 0.0395f, 0.0f, 0.0f, 0.06f},
+      {"right_hip_yaw", 0, 0.0f, -0.0875f, -0.1742f, 0.03f},
+      {"right_hip_roll", 7, 0.0395f, 0.0f, 0.0f, 0.008f},
       {"right_hip_pitch", 8, 0.0f, -0.1154f, 0.0f, 0.06f},
       {"right_knee", 9, 0.0f, 0.0f, -0.4f, 0.05f},
       {"right_ankle", 10, 0.0f, 0.0f, -0.4f, 0.04f},
       {"right_toe", 11, 0.12f, 0.0f, -0.06f, 0.03f},
-      {"torso", 0, 0.0f, 0.0f, 0.0f, 0.12f},
-      {"head", 13, 0.0f, 0.0f, 0.62f, 0.09f},
-      {"left_shoulder_pitch", 13, 0.0055f, 0.1554f, 0.43f, 0.05f},
-      {"left_shoulder_roll", 15, -0.0055f, 0.0565f, -0.0165f, 0.05f},
+      {"torso", 0, 0.0f, 0.0f, 0.1f, 0.03f},
+      {"head", 13, 0.0f, 0.0f, 0.52f, 0.09f},
+      {"left_shoulder_pitch", 13, 0.0055f, 0.1554f, 0.33f, 0.04f},
+      {"left_shoulder_roll", 15, -0.0055f, 0.0565f, -0.0165f, 0.02f},
       {"left_shoulder_yaw", 16, 0.0f, 0.0f, -0.1343f, 0.045f},
       {"left_elbow", 17, 0.0185f, 0.0f, -0.198f, 0.04f},
       {"left_hand", 18, 0.25f, 0.0f, 0.0f, 0.035f},
-      {"right_shoulder_pitch", 13, 0.0055f, -0.1554f, 0.43f, 0.05f},
-      {"right_shoulder_roll", 20, -0.0055f, -0.0565f, -0.0165f, 0.05f},
+      {"right_shoulder_pitch", 13, 0.0055f, -0.1554f, 0.33f, 0.04f},
+      {"right_shoulder_roll", 20, -0.0055f, -0.0565f, -0.0165f, 0.02f},
       {"right_shoulder_yaw", 21, 0.0f, 0.0f, -0.1343f, 0.045f},
       {"right_elbow", 22, 0.0185f, 0.0f, -0.198f, 0.04f},
       {"right_hand", 23, 0.25f, 0.0f, 0.0f, 0.035f},

@@ -21,10 +21,20 @@ struct BroadphaseCounters {
   std::int64_t culled = 0;  // pair-frames the conservative bound removed
 };
 
+// Which compiled variant of the kernels runs. Both give bit-identical results (-ffp-contract=off).
+enum class Isa : std::uint8_t {
+  automatic,  // avx2 when the CPU has AVX2 and FMA, else baseline; DECLASH_ISA=baseline|avx2 overrides
+  baseline,   // x86-64 (SSE2), runs anywhere
+  avx2,       // x86-64-v3; requires cpu_has_avx2()
+};
+// True when this CPU can run the avx2 variant (AVX2 and FMA).
+bool cpu_has_avx2();
+
 class BatchEngine {
  public:
   // max_joints bounds every skeleton passed later; batch_frames is B.
   BatchEngine(const Params& params, int max_joints, int batch_frames);
+  BatchEngine(const Params& params, int max_joints, int batch_frames, Isa isa);
   ~BatchEngine();
   BatchEngine(const BatchEngine&) = delete;
   BatchEngine& operator=(const BatchEngine&) = delete;
@@ -40,8 +50,14 @@ class BatchEngine {
   void repair(const Skeleton& skel, std::span<float> rotations, std::span<FrameStats> stats,
               std::span<std::int64_t> pair_hits_before, std::span<std::int64_t> pair_hits_after);
 
+  // Pair-frames of valid frames seen by the detection passes of check() and repair() since
+  // construction (repair's inner steps are not counted: their lane sets depend on the batching).
   BroadphaseCounters broadphase_counters() const;
   int batch_frames() const;
+  // "baseline" or "avx2": the kernel variant chosen at construction, for benchmark records.
+  const char* isa_name() const;
+  // Off: every capsule pair-frame reaches the exact test (results are identical; for tests and perf).
+  void set_broadphase_enabled(bool enabled);
 
  private:
   struct State;

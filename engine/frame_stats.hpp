@@ -28,6 +28,7 @@ struct FrameStats {
   EnergyParts before;
   EnergyParts after;
   std::int32_t steps = 0;    // gradient steps taken
+  float rotation_change = 0.0f;  // radians: largest change of any joint's local rotation (0 if untouched)
   FrameStatus status = FrameStatus::clean;
 };
 

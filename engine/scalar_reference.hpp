@@ -49,6 +49,8 @@ Energy<T> energy_and_gradient(const Skeleton& skel, const Params& params, const 
 // The seed repair of one frame in place (DESIGN §1.6): Riemannian gradient descent on the non-root
 // quaternions, params.steps steps of size params.step_size unless E reaches 0. Clean frames are not
 // touched; the root is never changed. Returns before/after energies, steps and status.
+// Internally everything runs in double on a double copy of the frame, rounded to float once at the end;
+// `after` is the energy of the returned float frame. FK uses R(q / |q|), so slightly non-unit input is rigid.
 FrameStats repair_seed(const Skeleton& skel, const Params& params, Quat<float>* local_rotation);
 
 // Status from before/after energies and the tolerance (DESIGN §1.6); shared by every path.

@@ -16,7 +16,7 @@ function(declash_test_suite name)
   gtest_discover_tests(${name}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-declash_test_suite(engine declash_engine)
+declash_test_suite(engine declash_engine declash_datasets)
 if(TARGET declash_io)
   declash_test_suite(io declash_io declash_datasets)
 endif()

@@ -23,6 +23,10 @@ struct ClipSummary {
   double energy_after = 0.0;
   float max_penetration_before = 0.0f; // meters
   float max_penetration_after = 0.0f;
+  // of the frames colliding before: how many end within 0.1 mm, within 1 mm, and at exactly E = 0
+  std::int64_t after_within_0p1mm = 0;
+  std::int64_t after_within_1mm = 0;
+  std::int64_t after_zero_energy = 0;
 };
 
 struct PairSummary {

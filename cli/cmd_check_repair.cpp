@@ -1,0 +1,104 @@
+// declash check / declash repair: the engine over a whole HDF5 file through the oneTBB pipeline.
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "cli/common_options.hpp"
+#include "cli/progress.hpp"
+#include "cli/report.hpp"
+#include "engine/pipeline/run_pipeline.hpp"
+#include "io/error.hpp"
+#include "io/hdf5_reader.hpp"
+#include "io/hdf5_writer.hpp"
+
+namespace declash::cli {
+namespace {
+
+struct CheckRepairOptions {
+  RunOptions run;
+  std::string input;
+  std::string output;      // repair: the repaired file; check: --frames-out
+  std::string json;
+};
+
+// Detection without --frames-out writes nothing.
+class NullSink final : public engine::FrameSink {
+ public:
+  void write(const engine::FrameBlock&, std::span<const engine::FrameStats>) override {}
+  void finish(const engine::RunSummary&) override {}
+};
+
+void refuse_output_over_input(const std::string& input, const std::string& output) {
+  std::error_code error;
+  const bool same = std::filesystem::exists(output, error) && std::filesystem::equivalent(input, output, error);
+  if (same || std::filesystem::weakly_canonical(input, error) == std::filesystem::weakly_canonical(output, error))
+    throw CLI::ValidationError("-o", output + ": the output must not be the input file");
+}
+
+void run(CheckRepairOptions& o, bool repair) {
+  apply_run_options(o.run);
+  if (!o.output.empty()) refuse_output_over_input(o.input, o.output);
+  io::Hdf5Reader reader(o.input);
+
+  io::WriteOptions write_options;
+  write_options.mode = repair ? io::WriteMode::repaired : io::WriteMode::stats_only;
+  write_options.command = repair ? "repair" : "check";
+  write_options.input_name = std::filesystem::path(o.input).filename().string();
+  std::unique_ptr<engine::FrameSink> sink;
+  if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
+  else sink = std::make_unique<NullSink>();
+
+  const char* verb = repair ? "repair" : "check";
+  spdlog::info("{} {}: {} frames, {} clips, {} joints{}", verb, o.input, reader.header().num_frames,
+               reader.header().clips.size(), reader.header().num_joints(),
+               repair ? std::string(", method ") + engine::method_name(o.run.params.method) : std::string());
+  Progress progress(verb, o.run.quiet);
+  engine::PipelineOptions pipeline;
+  pipeline.repair = repair;
+  pipeline.threads = o.run.threads;
+  pipeline.batch_frames = o.run.batch_frames;
+  pipeline.shard_frames = o.run.shard_frames;
+  pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
+
+  const auto start = std::chrono::steady_clock::now();
+  engine::RunSummary summary = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress.finish();
+
+  const ReportContext context{verb, o.input, o.output};
+  if (!o.json.empty()) write_text_file_atomically(o.json, format_json_summary(summary, context));
+  if (!o.run.quiet) std::fputs(format_summary_table(summary, context).c_str(), stdout);
+}
+
+void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
+  cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--json", o.json, "Also write the JSON summary here");
+  add_engine_options(*cmd, o.run, repair);
+  add_logging_options(*cmd, o.run);
+}
+
+}  // namespace
+
+void add_check_command(CLI::App& app) {
+  auto options = std::make_shared<CheckRepairOptions>();
+  CLI::App* cmd = app.add_subcommand("check", "Detect self-collisions (FK, broadphase, exact energies); changes nothing");
+  add_common(cmd, *options, false);
+  cmd->add_option("--frames-out", options->output, "Write per-frame, per-clip and per-pair statistics to this HDF5 file");
+  cmd->callback([options] { run(*options, false); });
+}
+
+void add_repair_command(CLI::App& app) {
+  auto options = std::make_shared<CheckRepairOptions>();
+  CLI::App* cmd = app.add_subcommand("repair", "Repair colliding frames and write the repaired dataset with statistics");
+  add_common(cmd, *options, true);
+  cmd->add_option("-o,--output", options->output, "Repaired dataset (written to a temporary, renamed when complete)")
+      ->required();
+  cmd->callback([options] { run(*options, true); });
+}
+
+}  // namespace declash::cli

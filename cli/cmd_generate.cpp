@@ -1,0 +1,92 @@
+// declash generate: a deterministic synthetic corpus (datasets/generator.hpp) written as HDF5.
+
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <stdexcept>
+
+#include "cli/commands.hpp"
+#include "cli/progress.hpp"
+#include "datasets/generator.hpp"
+#include "engine/pipeline/copy_frames.hpp"
+#include "io/hdf5_writer.hpp"
+
+namespace declash::cli {
+namespace {
+
+struct GenerateOptions {
+  std::string output;
+  std::string skeleton = "smpl24";
+  std::int64_t frames = 100000;
+  int clips = 20;
+  std::uint64_t seed = 1;
+  double colliding = 0.1;
+  float fps = 30.0f;
+  std::string compression = "none";
+  std::string quat_order = "xyzw";
+  std::int64_t chunk_frames = 1024;
+  bool quiet = false;
+};
+
+void generate(const GenerateOptions& o) {
+  datasets::GeneratorOptions g;
+  g.skeleton = o.skeleton == "robot" ? datasets::SkeletonKind::robot : datasets::SkeletonKind::smpl24;
+  g.frames = o.frames;
+  g.clips = o.clips;
+  g.seed = o.seed;
+  g.colliding_fraction = o.colliding;
+  g.fps = o.fps;
+  std::unique_ptr<datasets::GeneratedSource> source;
+  try {
+    source = std::make_unique<datasets::GeneratedSource>(g);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("generate", e.what());
+  }
+
+  io::WriteOptions w;
+  w.mode = io::WriteMode::frames;
+  w.quat_order = *io::parse_quat_order(o.quat_order);
+  w.layout.chunk_frames = o.chunk_frames;
+  w.layout.gzip_level = o.compression == "gzip" ? 4 : -1;
+  w.layout.shuffle = o.compression == "gzip";
+  w.command = "generate";
+  io::Hdf5Writer writer(o.output, source->header(), w);
+  Progress progress("generate", o.quiet);
+  engine::copy_frames(*source, writer, 8 * o.chunk_frames,
+                      [&](std::int64_t done, std::int64_t total) { progress.update(done, total); });
+  progress.finish();
+  if (!o.quiet)
+    spdlog::info("wrote {}: {} frames in {} clips ({} skeleton, seed {}, about {:.0f} % colliding)", o.output, o.frames,
+                 o.clips, o.skeleton, o.seed, 100.0 * o.colliding);
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& app) {
+  auto o = std::make_shared<GenerateOptions>();
+  CLI::App* cmd = app.add_subcommand("generate", "Write a deterministic synthetic corpus (same seed, same bytes)");
+  cmd->add_option("-o,--output", o->output, "Output HDF5 file")->required();
+  cmd->add_option("--skeleton", o->skeleton, "smpl24 (SMPL-like, 24 joints) or robot (H1-like humanoid)")
+      ->check(CLI::IsMember({"smpl24", "robot"}))
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Total frames")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--clips", o->clips, "Number of clips")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--colliding", o->colliding, "Fraction of frames pushed into self-collision")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--fps", o->fps, "Frames per second of every clip")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--compression", o->compression, "none or gzip (deflate + shuffle)")
+      ->check(CLI::IsMember({"none", "gzip"}))
+      ->capture_default_str();
+  cmd->add_option("--quat-order", o->quat_order, "Quaternion order stored in the file")
+      ->check(CLI::IsMember({"xyzw", "wxyz"}))
+      ->capture_default_str();
+  cmd->add_option("--chunk-frames", o->chunk_frames, "HDF5 chunk length along frames")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 24))
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  cmd->callback([o] { generate(*o); });
+}
+
+}  // namespace declash::cli

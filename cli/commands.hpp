@@ -1,0 +1,16 @@
+#pragma once
+// One function per subcommand: each adds its flags to the app and runs when selected.
+// Errors propagate as io::Error (mapped to sysexits in main.cpp) or CLI::Error (usage).
+
+#include <CLI/CLI.hpp>
+
+namespace declash::cli {
+
+void add_generate_command(CLI::App& app);
+void add_import_command(CLI::App& app);
+void add_export_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+void add_check_command(CLI::App& app);
+void add_repair_command(CLI::App& app);
+
+}  // namespace declash::cli

@@ -1,0 +1,28 @@
+#pragma once
+// Flags shared by the commands that run the engine: threads, batching, logging and every parameter.
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "engine/params.hpp"
+
+namespace declash::cli {
+
+struct RunOptions {
+  engine::Params params;
+  std::string method = "seed";
+  int threads = 0;            // 0: all cores
+  int batch_frames = 256;
+  std::int64_t shard_frames = 8192;
+  bool quiet = false;
+  std::string log_level = "info";
+};
+
+// Adds --threads, --batch-frames, --shard-frames, --quiet, --log-level.
+void add_logging_options(CLI::App& cmd, RunOptions& options);
+// Adds the engine parameters: --rho, --lambda, --exclude-depth, --step-size, --steps, --tolerance, ...
+void add_engine_options(CLI::App& cmd, RunOptions& options, bool with_method);
+// Applies --log-level / --quiet to spdlog; validates --method. Throws CLI::ValidationError on bad values.
+void apply_run_options(RunOptions& options);
+
+}  // namespace declash::cli

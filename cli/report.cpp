@@ -1,0 +1,216 @@
+#include "cli/report.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "cli/progress.hpp"
+#include "io/error.hpp"
+
+namespace declash::cli {
+namespace {
+
+constexpr int kWorstPairs = 8;
+
+double share(std::int64_t part, std::int64_t whole) {
+  return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : 0.0;
+}
+
+std::string with_commas(std::int64_t value) {
+  std::string digits = std::to_string(value < 0 ? -value : value);
+  for (int i = static_cast<int>(digits.size()) - 3; i > 0; i -= 3) digits.insert(static_cast<std::size_t>(i), ",");
+  return value < 0 ? "-" + digits : digits;
+}
+
+std::string length_text(double meters) {
+  char text[32];
+  if (meters == 0.0) return "0";
+  if (meters >= 0.01) std::snprintf(text, sizeof text, "%.2f cm", meters * 100.0);
+  else if (meters >= 1e-5) std::snprintf(text, sizeof text, "%.3f mm", meters * 1000.0);
+  else std::snprintf(text, sizeof text, "%.3g um", meters * 1e6);
+  return text;
+}
+
+// pair indices sorted by frames colliding before, most first; ties by index, so the order is stable
+std::vector<std::size_t> worst_pairs(const engine::RunSummary& s) {
+  std::vector<std::size_t> order(s.pairs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return s.pairs[a].frames_before > s.pairs[b].frames_before; });
+  while (!order.empty() && s.pairs[order.back()].frames_before == 0) order.pop_back();
+  if (order.size() > kWorstPairs) order.resize(kWorstPairs);
+  return order;
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char code[8];
+          std::snprintf(code, sizeof code, "\\u%04x", c);
+          out += code;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  char text[40];
+  std::snprintf(text, sizeof text, "%.9g", value);
+  return text;
+}
+
+}  // namespace
+
+std::string format_summary_table(const engine::RunSummary& s, const ReportContext& c) {
+  const engine::ClipSummary& t = s.total;
+  std::ostringstream out;
+  char line[256];
+  auto row = [&](const char* label, const std::string& value) {
+    std::snprintf(line, sizeof line, "  %-28s %s\n", label, value.c_str());
+    out << line;
+  };
+  auto count_share = [&](std::int64_t n, std::int64_t whole) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%s (%.2f %%)", with_commas(n).c_str(), 100.0 * share(n, whole));
+    return std::string(text);
+  };
+  out << "declash " << c.command << ": " << c.input;
+  if (!c.output.empty()) out << " -> " << c.output;
+  out << "\n";
+  row("frames checked", with_commas(t.frames) + " in " + std::to_string(s.clips.size()) + " clips");
+  row("colliding before", count_share(t.colliding_before, t.frames));
+  if (s.repaired) {
+    row("method", engine::method_name(s.params.method));
+    row("colliding after (E > 0)", count_share(t.colliding_after, t.frames));
+    row("status", "repaired " + with_commas(t.status_count[1]) + ", reduced " + with_commas(t.status_count[2]) +
+                      ", unchanged " + with_commas(t.status_count[3]) + ", smoothed " + with_commas(t.status_count[5]));
+    row("within 0.1 mm / 1 mm / E = 0", count_share(t.after_within_0p1mm, t.colliding_before) + " / " +
+                                           count_share(t.after_within_1mm, t.colliding_before) + " / " +
+                                           count_share(t.after_zero_energy, t.colliding_before));
+  }
+  if (t.status_count[4] > 0) row("invalid (left untouched)", with_commas(t.status_count[4]));
+  char energy[96];
+  std::snprintf(energy, sizeof energy, "%.4g m^2 before", t.energy_before);
+  std::string energy_text = energy;
+  if (s.repaired) {
+    std::snprintf(energy, sizeof energy, ", %.4g m^2 after", t.energy_after);
+    energy_text += energy;
+  }
+  row("energy", energy_text);
+  row("deepest penetration", length_text(t.max_penetration_before) + " before" +
+                                 (s.repaired ? ", " + length_text(t.max_penetration_after) + " after" : ""));
+  const std::int64_t pair_frames = s.broadphase.tested + s.broadphase.culled;
+  if (pair_frames > 0) {
+    char cull[64];
+    std::snprintf(cull, sizeof cull, "%.1f %% of capsule pair-frames culled", 100.0 * share(s.broadphase.culled, pair_frames));
+    row("broadphase", cull);
+  }
+  char timing[96];
+  std::snprintf(timing, sizeof timing, "%.2f s, %s frames/s, %d threads", s.seconds,
+                format_count(s.seconds > 0 ? static_cast<double>(t.frames) / s.seconds : 0.0).c_str(), s.threads);
+  row("time", timing);
+  const std::vector<std::size_t> worst = worst_pairs(s);
+  if (!worst.empty()) {
+    out << "  worst pairs (frames colliding " << (s.repaired ? "before -> after" : "") << "):\n";
+    for (const std::size_t k : worst) {
+      const engine::PairSummary& p = s.pairs[k];
+      std::snprintf(line, sizeof line, "    %-40s %12s", p.name.c_str(), with_commas(p.frames_before).c_str());
+      out << line;
+      if (s.repaired) out << " -> " << with_commas(p.frames_after);
+      out << "\n";
+    }
+  }
+  return out.str();
+}
+
+std::string format_json_summary(const engine::RunSummary& s, const ReportContext& c) {
+  const engine::ClipSummary& t = s.total;
+  const engine::Params& p = s.params;
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"command\": " << json_string(c.command) << ",\n";
+  o << "  \"input\": " << json_string(c.input) << ",\n";
+  o << "  \"output\": " << (c.output.empty() ? "null" : json_string(c.output)) << ",\n";
+  o << "  \"method\": " << (s.repaired ? json_string(engine::method_name(p.method)) : "null") << ",\n";
+  o << "  \"frames\": " << t.frames << ",\n";
+  o << "  \"clips\": " << s.clips.size() << ",\n";
+  o << "  \"colliding_frames_before\": " << t.colliding_before << ",\n";
+  o << "  \"colliding_frames_after\": " << t.colliding_after << ",\n";
+  o << "  \"clean_frames\": " << t.status_count[0] << ",\n";
+  o << "  \"repaired_frames\": " << t.status_count[1] << ",\n";
+  o << "  \"reduced_frames\": " << t.status_count[2] << ",\n";
+  o << "  \"unchanged_frames\": " << t.status_count[3] << ",\n";
+  o << "  \"invalid_frames\": " << t.status_count[4] << ",\n";
+  o << "  \"smoothed_frames\": " << t.status_count[5] << ",\n";
+  o << "  \"colliding_within_0p1mm\": " << t.after_within_0p1mm << ",\n";
+  o << "  \"colliding_within_1mm\": " << t.after_within_1mm << ",\n";
+  o << "  \"colliding_at_zero_energy\": " << t.after_zero_energy << ",\n";
+  o << "  \"energy_before\": " << json_number(t.energy_before) << ",\n";
+  o << "  \"energy_after\": " << json_number(t.energy_after) << ",\n";
+  o << "  \"max_penetration_before\": " << json_number(t.max_penetration_before) << ",\n";
+  o << "  \"max_penetration_after\": " << json_number(t.max_penetration_after) << ",\n";
+  o << "  \"broadphase_tested_pair_frames\": " << s.broadphase.tested << ",\n";
+  o << "  \"broadphase_culled_pair_frames\": " << s.broadphase.culled << ",\n";
+  o << "  \"seconds\": " << json_number(s.seconds) << ",\n";
+  o << "  \"frames_per_second\": " << json_number(s.seconds > 0 ? static_cast<double>(t.frames) / s.seconds : 0.0) << ",\n";
+  o << "  \"threads\": " << s.threads << ",\n";
+  char checksum[20];
+  std::snprintf(checksum, sizeof checksum, "%016" PRIx64, s.input_checksum);
+  o << "  \"input_checksum\": \"" << checksum << "\",\n";
+  o << "  \"parameters\": {\"rho\": " << json_number(p.rho) << ", \"lambda\": " << json_number(p.lambda)
+    << ", \"exclude_depth\": " << p.exclude_depth << ", \"step_size\": " << json_number(p.step_size)
+    << ", \"steps\": " << p.steps << ", \"tolerance\": " << json_number(p.tolerance)
+    << ", \"exclude_rest_overlaps\": " << (p.exclude_rest_overlaps ? "true" : "false")
+    << ", \"quat_norm_tolerance\": " << json_number(p.quat_norm_tolerance)
+    << ", \"renormalize\": " << (p.renormalize ? "true" : "false") << ", \"margin\": " << json_number(p.margin)
+    << ", \"prior_weight\": " << json_number(p.prior_weight) << ", \"falloff_frames\": " << p.falloff_frames << "},\n";
+  o << "  \"worst_pairs\": [";
+  const std::vector<std::size_t> worst = worst_pairs(s);
+  for (std::size_t i = 0; i < worst.size(); ++i) {
+    const engine::PairSummary& pair = s.pairs[worst[i]];
+    o << (i ? ", " : "") << "{\"name\": " << json_string(pair.name) << ", \"frames_before\": " << pair.frames_before
+      << ", \"frames_after\": " << pair.frames_after << "}";
+  }
+  o << "],\n";
+  o << "  \"rest_excluded_pairs\": [";
+  for (std::size_t i = 0; i < s.rest_excluded_pairs.size(); ++i) o << (i ? ", " : "") << json_string(s.rest_excluded_pairs[i]);
+  o << "]\n}\n";
+  return o.str();
+}
+
+void write_text_file_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp-" + std::to_string(getpid());
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) throw io::Error(io::ErrorKind::cannot_create, path + ": cannot create the file");
+    file << text;
+    file.flush();
+    if (!file) {
+      std::remove(temporary.c_str());
+      throw io::Error(io::ErrorKind::write_failed, path + ": write failed");
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw io::Error(io::ErrorKind::write_failed, path + ": cannot rename the temporary into place");
+  }
+}
+
+}  // namespace declash::cli

@@ -1,0 +1,30 @@
+#pragma once
+// The kernels of one ISA variant, declared inside DECLASH_KERNEL_NS so that the baseline and AVX2
+// objects never share a symbol. Only the kernel TUs include this; everyone else goes through
+// BatchKernels (engine/batch_state.hpp).
+
+#include <cstdint>
+
+#include "engine/batch_state.hpp"
+#include "engine/simd.hpp"
+
+namespace declash::engine::DECLASH_KERNEL_NS {
+
+// engine/fk_batch.cpp
+void gather_frames(const BatchModel& model, BatchState& state, const float* rotations,
+                   const std::int64_t* frame_index, int count);
+void scatter_frames(const BatchModel& model, const BatchState& state, float* rotations,
+                    const std::int64_t* frame_index, int count);
+void forward_kinematics(const BatchModel& model, BatchState& state);
+
+// engine/broadphase_batch.cpp
+void cull_capsule_pairs(const BatchModel& model, BatchState& state, const std::int32_t* weight, bool count);
+
+// engine/energy_batch.cpp
+void energy(const BatchModel& model, BatchState& state, std::int64_t* pair_hits);
+void energy_gradient(const BatchModel& model, BatchState& state);
+
+// engine/repair_batch.cpp
+void repair(const BatchModel& model, BatchState& state, Method method, std::int64_t* pair_hits);
+
+}  // namespace declash::engine::DECLASH_KERNEL_NS

@@ -1,0 +1,159 @@
+#include "engine/batch_state.hpp"
+
+#include <cstdint>
+
+#include "engine/assert.hpp"
+
+namespace declash::engine {
+namespace {
+
+constexpr std::size_t kAlignFloats = 16;  // 64-byte column starts
+
+std::size_t round_up(std::size_t value, std::size_t multiple) { return (value + multiple - 1) / multiple * multiple; }
+
+// hands out 64-byte aligned, disjoint sub-arrays of one vector sized in advance
+template <class T>
+class Carver {
+ public:
+  explicit Carver(std::vector<T>& storage) : storage_(storage) {}
+  void plan(std::size_t count) { total_ += round_up(count, kAlignFloats); }
+  void allocate() { storage_.assign(total_ + 64, T{}); }  // + 64 covers the alignment skew
+  T* take(std::size_t count) {
+    T* base = storage_.data();
+    const auto address = reinterpret_cast<std::uintptr_t>(base);
+    const std::size_t skew = (64 - address % 64) % 64 / sizeof(T);
+    T* out = base + skew + used_;
+    used_ += round_up(count, kAlignFloats);
+    DECLASH_ASSERT(used_ <= total_);
+    return out;
+  }
+
+ private:
+  std::vector<T>& storage_;
+  std::size_t total_ = 0;
+  std::size_t used_ = 0;
+};
+
+}  // namespace
+
+int batch_lanes(int batch_frames) {
+  DECLASH_ASSERT(batch_frames > 0);
+  return static_cast<int>(round_up(static_cast<std::size_t>(batch_frames), kChunkLanes));
+}
+
+int max_sphere_pairs(int max_joints) { return max_joints * (max_joints - 1) / 2; }
+int max_capsule_pairs(int max_joints) { return max_joints > 2 ? (max_joints - 1) * (max_joints - 2) / 2 : 0; }
+
+BatchModelStore::BatchModelStore(int max_joints) : max_joints_(max_joints) {
+  DECLASH_ASSERT(max_joints > 0);
+  const auto joints = static_cast<std::size_t>(max_joints);
+  const auto spheres = static_cast<std::size_t>(max_sphere_pairs(max_joints));
+  const auto capsules = static_cast<std::size_t>(max_capsule_pairs(max_joints));
+  ints_.assign(joints + 2 * spheres + 2 * capsules, 0);
+  floats_.assign(4 * joints + spheres + capsules, 0.0f);
+}
+
+const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& params, bool broadphase) {
+  DECLASH_ASSERT(skel.num_joints > 0 && skel.num_joints <= max_joints_);
+  const auto joints = static_cast<std::size_t>(skel.num_joints);
+  const std::size_t spheres = skel.sphere_pairs.size();
+  const std::size_t capsules = skel.capsule_pairs.size();
+  DECLASH_ASSERT(spheres <= static_cast<std::size_t>(max_sphere_pairs(max_joints_)));
+  DECLASH_ASSERT(capsules <= static_cast<std::size_t>(max_capsule_pairs(max_joints_)));
+
+  std::int32_t* parent = ints_.data();
+  std::int32_t* sphere_i = parent + joints;
+  std::int32_t* sphere_j = sphere_i + spheres;
+  std::int32_t* capsule_m = sphere_j + spheres;
+  std::int32_t* capsule_n = capsule_m + capsules;
+  float* offset = floats_.data();
+  float* radius = offset + 3 * joints;
+  float* sphere_reach = radius + joints;
+  float* capsule_reach = sphere_reach + spheres;
+
+  for (std::size_t j = 0; j < joints; ++j) {
+    parent[j] = skel.joint_parent[j];
+    radius[j] = skel.joint_radius[j];
+    for (std::size_t c = 0; c < 3; ++c) offset[3 * j + c] = skel.joint_offset[3 * j + c];
+  }
+  // reaches are summed in float exactly as the scalar reference sums r_i + r_j
+  for (std::size_t k = 0; k < spheres; ++k) {
+    sphere_i[k] = skel.sphere_pairs[k].i;
+    sphere_j[k] = skel.sphere_pairs[k].j;
+    sphere_reach[k] = skel.joint_radius[sphere_i[k]] + skel.joint_radius[sphere_j[k]];
+  }
+  for (std::size_t k = 0; k < capsules; ++k) {
+    capsule_m[k] = skel.capsule_pairs[k].m;
+    capsule_n[k] = skel.capsule_pairs[k].n;
+    capsule_reach[k] = skel.joint_radius[skel.joint_parent[capsule_m[k]]] + skel.joint_radius[skel.joint_parent[capsule_n[k]]];
+  }
+
+  model_.num_joints = skel.num_joints;
+  model_.joint_parent = parent;
+  model_.joint_offset = offset;
+  model_.joint_radius = radius;
+  model_.num_sphere_pairs = static_cast<int>(spheres);
+  model_.sphere_i = sphere_i;
+  model_.sphere_j = sphere_j;
+  model_.sphere_reach = sphere_reach;
+  model_.num_capsule_pairs = static_cast<int>(capsules);
+  model_.capsule_m = capsule_m;
+  model_.capsule_n = capsule_n;
+  model_.capsule_reach = capsule_reach;
+  model_.lambda = params.lambda;
+  model_.step_size = params.step_size;
+  model_.steps = params.steps;
+  model_.quat_norm_tolerance = params.quat_norm_tolerance;
+  model_.renormalize = params.renormalize;
+  model_.broadphase = broadphase;
+  return model_;
+}
+
+const BatchModel& BatchModelStore::model() const { return model_; }
+
+BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
+  DECLASH_ASSERT(max_joints > 0);
+  const int lanes = batch_lanes(batch_frames);
+  const auto n = static_cast<std::size_t>(lanes);
+  const auto joints = static_cast<std::size_t>(max_joints);
+  const auto capsules = static_cast<std::size_t>(max_capsule_pairs(max_joints));
+  const std::size_t chunks = n / kChunkLanes;
+
+  // per-joint columns, then per-lane columns
+  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4};
+  Carver<float> floats(floats_);
+  for (std::size_t c : joint_columns) floats.plan(joints * c * n);
+  for (int k = 0; k < 4; ++k) floats.plan(n);
+  floats.allocate();
+  Carver<std::int32_t> ints(ints_);
+  for (int k = 0; k < 4; ++k) ints.plan(n);
+  ints.allocate();
+  Carver<std::uint8_t> bytes(bytes_);
+  bytes.plan(capsules * chunks + 1);
+  bytes.allocate();
+
+  state_.lanes = lanes;
+  state_.max_joints = max_joints;
+  state_.local_q = floats.take(joints * 4 * n);
+  state_.world_rotation = floats.take(joints * 9 * n);
+  state_.world_position = floats.take(joints * 3 * n);
+  state_.force = floats.take(joints * 3 * n);
+  state_.moment = floats.take(joints * 3 * n);
+  state_.gradient = floats.take(joints * 4 * n);
+  state_.bone_bound = floats.take(joints * 4 * n);
+  state_.energy_sphere = floats.take(n);
+  state_.energy_capsule = floats.take(n);
+  state_.energy_total = floats.take(n);
+  state_.penetration = floats.take(n);
+  state_.valid = ints.take(n);
+  state_.renormalized = ints.take(n);
+  state_.active = ints.take(n);
+  state_.steps = ints.take(n);
+  state_.capsule_live = bytes.take(capsules * chunks + 1);
+  state_.max_capsule_pairs = static_cast<int>(capsules);
+}
+
+BatchState& BatchStateStore::state() { return state_; }
+const BatchState& BatchStateStore::state() const { return state_; }
+
+}  // namespace declash::engine

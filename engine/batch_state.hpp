@@ -1,0 +1,149 @@
+#pragma once
+// The model and data of the batched SoA engine, as plain structs of raw pointers that the kernel
+// translation units (compiled once per ISA) can read without touching std::vector or Eigen, plus the
+// owning stores that allocate them once.
+//
+// Layout: a batch holds `lanes` frames (batch_frames rounded up to kChunkLanes; the padding lanes hold
+// identity frames with valid = 0). Per-joint columns are [joint][component][lane]: component c of
+// joint j of lane f sits at column_base + (j * components + c) * lanes + f.
+//
+// Positions and rotations are relative to the root (root at the origin, identity root rotation): E and
+// its gradient are invariant to the root's pose, and float32 stays precise far from the origin.
+//
+// Kernel TUs include this header; it must keep no inline functions (the two ISA variants would
+// otherwise share one out-of-line copy, compiled for whichever ISA the linker saw first).
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/params.hpp"
+#include "engine/skeleton.hpp"
+
+namespace declash::engine {
+
+// Frames per broadphase sub-batch: a pair is skipped for these lanes when none of them can touch.
+// Every batch is padded to a multiple of it, which is also a multiple of every vector width we use.
+inline constexpr int kChunkLanes = 16;
+
+// The per-skeleton tables, copied out of a Skeleton by BatchModelStore::bind (no allocation there).
+struct BatchModel {
+  int num_joints = 0;
+  const std::int32_t* joint_parent = nullptr;  // [J], -1 for the root
+  const float* joint_offset = nullptr;         // [J*3] rest local translations, meters
+  const float* joint_radius = nullptr;         // [J] sphere radii, meters
+
+  int num_sphere_pairs = 0;
+  const std::int32_t* sphere_i = nullptr;      // [S] joint indices
+  const std::int32_t* sphere_j = nullptr;
+  const float* sphere_reach = nullptr;         // [S] r_i + r_j, meters
+
+  int num_capsule_pairs = 0;
+  const std::int32_t* capsule_m = nullptr;     // [C] bone (= child joint) indices
+  const std::int32_t* capsule_n = nullptr;
+  const float* capsule_reach = nullptr;        // [C] r_parent(m) + r_parent(n), meters
+
+  float lambda = 1.0f;                // weight of the capsule energy
+  float step_size = 0.05f;            // eta
+  int steps = 120;                    // gradient steps per colliding frame
+  float quat_norm_tolerance = 1e-3f;  // |q| must lie in [1 - tol, 1 + tol]
+  bool renormalize = false;           // normalise out-of-tolerance finite nonzero quaternions instead
+  bool broadphase = true;             // false: every capsule pair-frame reaches the exact test
+};
+
+// The mutable data of one batch. All pointers come from one BatchStateStore.
+struct BatchState {
+  int lanes = 0;          // frames per batch, a multiple of kChunkLanes
+  int max_joints = 0;
+
+  float* local_q = nullptr;        // [J][4][lanes] local quaternions (w, x, y, z), identity in invalid lanes
+  float* world_rotation = nullptr; // [J][9][lanes] row-major R_j (root-relative)
+  float* world_position = nullptr; // [J][3][lanes] x_j (root-relative), meters
+  float* force = nullptr;          // [J][3][lanes] dE/dx_j, then subtree sums F_j
+  float* moment = nullptr;         // [J][3][lanes] subtree sums M_j = sum x_d x f_d
+  float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
+  float* bone_bound = nullptr;     // [J][4][lanes] bounding sphere of bone j: centre xyz, radius
+
+  float* energy_sphere = nullptr;   // [lanes] m^2
+  float* energy_capsule = nullptr;  // [lanes] m^2, before lambda
+  float* energy_total = nullptr;    // [lanes] sphere + lambda * capsule
+  float* penetration = nullptr;     // [lanes] deepest single penetration, meters
+
+  std::int32_t* valid = nullptr;        // [lanes] 1 for a real, valid frame
+  std::int32_t* renormalized = nullptr; // [lanes] 1 when gather normalised some quaternion of the frame
+  std::int32_t* active = nullptr;       // [lanes] repair mask; also the broadphase lane weight
+  std::int32_t* steps = nullptr;        // [lanes] gradient steps taken
+
+  std::uint8_t* capsule_live = nullptr; // [C][lanes / kChunkLanes] 1 when some weighted lane survives
+  int max_capsule_pairs = 0;
+
+  // broadphase pair-frames over weighted lanes, accumulated by cull_capsule_pairs when counting
+  std::int64_t pairs_tested = 0;
+  std::int64_t pairs_culled = 0;
+};
+
+// Owns the tables of a BatchModel, sized for max_joints at construction.
+class BatchModelStore {
+ public:
+  explicit BatchModelStore(int max_joints);
+  // Copies skel's tables and the relevant params; allocates nothing.
+  // Precondition: skel.num_joints <= max_joints (asserted).
+  const BatchModel& bind(const Skeleton& skel, const Params& params, bool broadphase);
+  const BatchModel& model() const;
+
+ private:
+  int max_joints_;
+  std::vector<std::int32_t> ints_;
+  std::vector<float> floats_;
+  BatchModel model_;
+};
+
+// Owns every buffer of a BatchState for batches of batch_frames frames of at most max_joints joints.
+class BatchStateStore {
+ public:
+  BatchStateStore(int max_joints, int batch_frames);
+  BatchState& state();
+  const BatchState& state() const;
+
+ private:
+  std::vector<float> floats_;
+  std::vector<std::int32_t> ints_;
+  std::vector<std::uint8_t> bytes_;
+  BatchState state_;
+};
+
+// Number of lanes of a batch of batch_frames frames (rounded up to kChunkLanes, at least one chunk).
+int batch_lanes(int batch_frames);
+// Upper bounds on the pair tables of a skeleton with J joints.
+int max_sphere_pairs(int max_joints);
+int max_capsule_pairs(int max_joints);
+
+// The kernels of one ISA, chosen once per BatchEngine. Every entry works on lanes [0, state.lanes).
+struct BatchKernels {
+  const char* isa = "";
+  // Transposes count <= lanes AoS frames [count][J][4] (wxyz) into local_q, validating each frame
+  // (valid / renormalized) and padding the rest with identity frames. frame_index (nullable) picks
+  // frames frame_index[f] of rotations instead of frames 0..count-1.
+  void (*gather)(const BatchModel&, BatchState&, const float* rotations, const std::int64_t* frame_index,
+                 int count);
+  // Writes lanes [0, count) of local_q back as AoS frames (the inverse of gather).
+  void (*scatter)(const BatchModel&, const BatchState&, float* rotations, const std::int64_t* frame_index,
+                  int count);
+  // world_rotation and world_position from local_q.
+  void (*forward_kinematics)(const BatchModel&, BatchState&);
+  // Bone bounding spheres and capsule_live from world_position, weighted by weight (valid or active);
+  // adds the weighted pair-frames to pairs_tested / pairs_culled when count is true.
+  void (*cull_capsule_pairs)(const BatchModel&, BatchState&, const std::int32_t* weight, bool count);
+  // Energies and penetration from world_position and capsule_live; pair_hits (nullable, [S + C]) gets
+  // +1 per valid lane where the pair penetrates.
+  void (*energy)(const BatchModel&, BatchState&, std::int64_t* pair_hits);
+  // Energies, then force / moment / gradient for every lane.
+  void (*energy_gradient)(const BatchModel&, BatchState&);
+  // Seed repair of every valid lane in place (DESIGN §1.6): on return local_q holds the repaired
+  // frames, steps the steps taken and the energy columns the final energies; pair_hits as in energy.
+  void (*repair)(const BatchModel&, BatchState&, Method method, std::int64_t* pair_hits);
+};
+
+const BatchKernels& batch_kernels_baseline();
+const BatchKernels& batch_kernels_avx2();
+
+}  // namespace declash::engine

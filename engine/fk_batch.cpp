@@ -1,0 +1,162 @@
+// Batched gather / scatter and forward kinematics over [joint][component][lane] columns.
+//
+// FK relative to the root: R_0 = I, x_0 = 0, then parents first
+//   R_j = R_p R(q_j / |q_j|),   x_j = x_p + R_p t_j,
+// with R(u) the rotation matrix of a unit quaternion u written as Eigen's toRotationMatrix does.
+// Normalising inside R keeps every quaternion inside the validity tolerance a rigid rotation, as the
+// scalar reference does. E is invariant to the root's pose (DESIGN §1.6), so dropping it changes no
+// energy, and keeps float32 precise however far the actor walks.
+//
+// Vectorisation (GCC 12, -O3, checked with -fopt-info-vec-optimized / -missed on this TU):
+// fk_joint's lane loop is vectorised (8 lanes with -march=x86-64-v3, 4 with baseline SSE2), sqrt and
+// division included (-fno-math-errno); gather/scatter are transposes and deliberately scalar (they
+// branch on the validity of each frame, which is not a lane kernel).
+
+#include <cstring>
+
+#include "engine/batch_kernels.hpp"
+
+namespace declash::engine::DECLASH_KERNEL_NS {
+namespace {
+
+// one joint's rotation and position for every lane, from its parent's; columns are `lanes` apart
+void fk_joint(const float* __restrict q, const float* __restrict parent_rotation,
+              const float* __restrict parent_position, float tx, float ty, float tz,
+              float* __restrict rotation, float* __restrict position, int lanes) {
+  const std::size_t n = static_cast<std::size_t>(lanes);
+  const float* qw = q;
+  const float* qx = q + n;
+  const float* qy = q + 2 * n;
+  const float* qz = q + 3 * n;
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t f = 0; f < n; ++f) {
+    // unit quaternion, then its rotation matrix (Eigen's toRotationMatrix)
+    const float inv = 1.0f / lane_sqrt(qw[f] * qw[f] + qx[f] * qx[f] + qy[f] * qy[f] + qz[f] * qz[f]);
+    const float w = qw[f] * inv, x = qx[f] * inv, y = qy[f] * inv, z = qz[f] * inv;
+    const float x2 = 2.0f * x, y2 = 2.0f * y, z2 = 2.0f * z;
+    const float wx = x2 * w, wy = y2 * w, wz = z2 * w;
+    const float xx = x2 * x, xy = y2 * x, xz = z2 * x;
+    const float yy = y2 * y, yz = z2 * y, zz = z2 * z;
+    const float l00 = 1.0f - (yy + zz), l01 = xy - wz, l02 = xz + wy;
+    const float l10 = xy + wz, l11 = 1.0f - (xx + zz), l12 = yz - wx;
+    const float l20 = xz - wy, l21 = yz + wx, l22 = 1.0f - (xx + yy);
+
+    const float p00 = parent_rotation[0 * n + f], p01 = parent_rotation[1 * n + f], p02 = parent_rotation[2 * n + f];
+    const float p10 = parent_rotation[3 * n + f], p11 = parent_rotation[4 * n + f], p12 = parent_rotation[5 * n + f];
+    const float p20 = parent_rotation[6 * n + f], p21 = parent_rotation[7 * n + f], p22 = parent_rotation[8 * n + f];
+
+    // x_j = x_p + R_p t_j
+    position[0 * n + f] = parent_position[0 * n + f] + (p00 * tx + p01 * ty + p02 * tz);
+    position[1 * n + f] = parent_position[1 * n + f] + (p10 * tx + p11 * ty + p12 * tz);
+    position[2 * n + f] = parent_position[2 * n + f] + (p20 * tx + p21 * ty + p22 * tz);
+
+    // R_j = R_p L
+    rotation[0 * n + f] = p00 * l00 + p01 * l10 + p02 * l20;
+    rotation[1 * n + f] = p00 * l01 + p01 * l11 + p02 * l21;
+    rotation[2 * n + f] = p00 * l02 + p01 * l12 + p02 * l22;
+    rotation[3 * n + f] = p10 * l00 + p11 * l10 + p12 * l20;
+    rotation[4 * n + f] = p10 * l01 + p11 * l11 + p12 * l21;
+    rotation[5 * n + f] = p10 * l02 + p11 * l12 + p12 * l22;
+    rotation[6 * n + f] = p20 * l00 + p21 * l10 + p22 * l20;
+    rotation[7 * n + f] = p20 * l01 + p21 * l11 + p22 * l21;
+    rotation[8 * n + f] = p20 * l02 + p21 * l12 + p22 * l22;
+  }
+}
+
+// the validity rule of one quaternion (DESIGN §3): finite, and |q| within [1 - tol, 1 + tol];
+// with renormalize a finite nonzero one outside the band is normalised. Returns false if invalid.
+bool accept_quaternion(const BatchModel& model, float q[4], bool& renormalized) {
+  if (!(lane_isfinite(q[0]) && lane_isfinite(q[1]) && lane_isfinite(q[2]) && lane_isfinite(q[3]))) return false;
+  const float norm2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  const float norm = lane_sqrt(norm2);
+  const float tol = model.quat_norm_tolerance;
+  if (norm >= 1.0f - tol && norm <= 1.0f + tol) return true;
+  // zero, or so large that |q|^2 overflows: nothing to normalise
+  if (!model.renormalize || !(norm2 > 0.0f) || !lane_isfinite(norm2)) return false;
+  for (int c = 0; c < 4; ++c) q[c] /= norm;
+  renormalized = true;
+  return true;
+}
+
+void set_identity_lane(BatchState& state, int joints, std::size_t f) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  for (int j = 0; j < joints; ++j) {
+    float* q = state.local_q + static_cast<std::size_t>(j) * 4 * n;
+    q[f] = 1.0f;
+    q[n + f] = 0.0f;
+    q[2 * n + f] = 0.0f;
+    q[3 * n + f] = 0.0f;
+  }
+}
+
+}  // namespace
+
+void gather_frames(const BatchModel& model, BatchState& state, const float* rotations,
+                   const std::int64_t* frame_index, int count) {
+  const int joints = model.num_joints;
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t frame_floats = static_cast<std::size_t>(joints) * 4;
+  for (std::size_t f = 0; f < n; ++f) {
+    state.valid[f] = 0;
+    state.renormalized[f] = 0;
+    if (f >= static_cast<std::size_t>(count)) {
+      // padding lane: an identity frame that no statistic ever reads
+      set_identity_lane(state, joints, f);
+      continue;
+    }
+    const std::size_t source = frame_index ? static_cast<std::size_t>(frame_index[f]) : f;
+    const float* in = rotations + source * frame_floats;
+    bool ok = true;
+    bool renormalized = false;
+    for (int j = 0; j < joints; ++j) {
+      float q[4] = {in[4 * j], in[4 * j + 1], in[4 * j + 2], in[4 * j + 3]};
+      ok = accept_quaternion(model, q, renormalized) && ok;
+      float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n;
+      for (int c = 0; c < 4; ++c) column[static_cast<std::size_t>(c) * n + f] = q[c];
+    }
+    if (!ok) {
+      // invalid frame: identity in its lane, so no NaN reaches any other computation
+      set_identity_lane(state, joints, f);
+      continue;
+    }
+    state.valid[f] = 1;
+    state.renormalized[f] = renormalized ? 1 : 0;
+  }
+}
+
+void scatter_frames(const BatchModel& model, const BatchState& state, float* rotations,
+                    const std::int64_t* frame_index, int count) {
+  const int joints = model.num_joints;
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t frame_floats = static_cast<std::size_t>(joints) * 4;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(count); ++f) {
+    const std::size_t target = frame_index ? static_cast<std::size_t>(frame_index[f]) : f;
+    float* out = rotations + target * frame_floats;
+    for (int j = 0; j < joints; ++j) {
+      const float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n;
+      for (int c = 0; c < 4; ++c) out[4 * j + c] = column[static_cast<std::size_t>(c) * n + f];
+    }
+  }
+}
+
+void forward_kinematics(const BatchModel& model, BatchState& state) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  // root: identity rotation at the origin
+  for (int c = 0; c < 9; ++c) {
+    const float value = (c % 4 == 0) ? 1.0f : 0.0f;
+    float* column = state.world_rotation + static_cast<std::size_t>(c) * n;
+    for (std::size_t f = 0; f < n; ++f) column[f] = value;
+  }
+  std::memset(state.world_position, 0, 3 * n * sizeof(float));
+
+  // parents first
+  for (int j = 1; j < model.num_joints; ++j) {
+    const std::size_t p = static_cast<std::size_t>(model.joint_parent[j]);
+    const std::size_t jj = static_cast<std::size_t>(j);
+    fk_joint(state.local_q + jj * 4 * n, state.world_rotation + p * 9 * n, state.world_position + p * 3 * n,
+             model.joint_offset[3 * j], model.joint_offset[3 * j + 1], model.joint_offset[3 * j + 2],
+             state.world_rotation + jj * 9 * n, state.world_position + jj * 3 * n, state.lanes);
+  }
+}
+
+}  // namespace declash::engine::DECLASH_KERNEL_NS

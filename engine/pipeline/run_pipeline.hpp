@@ -1,0 +1,40 @@
+#pragma once
+// The dataset-scale run: a serial in-order read of chunk-aligned shards, parallel check or repair of each
+// shard on the worker threads, and a serial in-order write (oneTBB parallel_pipeline). At most
+// `tokens` shards are in flight, and their buffers are allocated once and reused, so memory stays flat
+// however large the input. Output does not depend on the thread count, shard size or batch size: every
+// frame is computed on its own and every statistic is an ordered or integer reduction.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "engine/params.hpp"
+#include "engine/pipeline/frame_io.hpp"
+#include "engine/pipeline/run_summary.hpp"
+
+namespace declash::engine {
+
+struct PipelineOptions {
+  bool repair = false;              // false: detection only (check)
+  int threads = 0;                  // worker threads; 0: all cores
+  std::int64_t shard_frames = 8192; // rounded up to a multiple of the source's chunk length
+  int batch_frames = 256;           // B of the SoA batches
+  int tokens_per_thread = 4;        // shards in flight per worker thread
+  // called from the writer stage after each shard with (frames done, frames total)
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+// Runs the whole dataset from source to sink and returns what it found; sink.finish() has been called
+// when this returns. Exceptions from the source, the sink or a worker cancel the run and propagate
+// (the sink then never reaches finish(), so a file sink leaves no output).
+RunSummary run_pipeline(FrameSource& source, FrameSink& sink, const Params& params, const PipelineOptions& options);
+
+// Skeleton of every clip (per-clip bone offsets where the header has them), all sharing the base
+// skeleton's pair tables so that pair indices mean the same pair in every clip.
+std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params);
+
+// Frames of temporal context a method needs on each side of a shard (0 for seed).
+int context_frames(const Params& params);
+
+}  // namespace declash::engine

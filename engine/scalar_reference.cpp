@@ -1,0 +1,239 @@
+#include "engine/scalar_reference.hpp"
+
+// The gradient, derived once (DESIGN §1.6).
+//
+// FK: x_j = x_p + R_p t_j and R_j = R_p R(q_j), with R(q) the rotation of q / |q|.
+// Turn joint k by a small body-frame rotation delta: R(q_k) -> R(q_k) R(delta), which is the quaternion
+// step dq = q_k (x) (0, delta / 2). Every strict descendant d then moves by dx_d = (R_k delta) x (x_d - x_k),
+// so with f_d = dE/dx_d
+//   dE = sum_d f_d . ((R_k delta) x (x_d - x_k)) = (R_k delta) . tau_k = delta . (R_k^T tau_k),
+//   tau_k = sum over strict descendants d of (x_d - x_k) x f_d.
+// Left multiplication by a unit q is orthogonal on R^4, so g . (q (x) (0, delta / 2)) = delta . (R_k^T tau_k)
+// for every delta gives g_k = 2 q_k (x) (0, R_k^T tau_k), which is orthogonal to q_k. For a non-unit q the
+// chain rule through q / |q| divides that by |q|.
+//
+// tau_k comes from two bottom-up sums over the subtree of k (k included: its own term cancels),
+//   F_k = sum f_d,  M_k = sum x_d x f_d,  tau_k = M_k - x_k x F_k,
+// taken with positions relative to the root so that a far-away root translation costs no precision.
+//
+// Position gradients of one penetrating pair with depth pen = r_a + r_b - dist and energy w pen^2:
+// dE/d dist = -2 w pen. For spheres, d dist / d x_i = n = (x_i - x_j) / dist and d dist / d x_j = -n.
+// For capsules the closest points c1 = a1 + s u and c2 = a2 + t v are optimal over a box that does not
+// depend on the endpoints, so (envelope theorem) d dist / d a1 = (1 - s) n, d dist / d b1 = s n,
+// d dist / d a2 = -(1 - t) n, d dist / d b2 = -t n with n = (c1 - c2) / dist.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/assert.hpp"
+#include "engine/segment_distance.hpp"
+
+namespace declash::engine::scalar {
+namespace {
+
+template <class T>
+Vec3<T> offset_of(const Skeleton& skel, int j) {
+  return {T(skel.joint_offset[3 * j]), T(skel.joint_offset[3 * j + 1]), T(skel.joint_offset[3 * j + 2])};
+}
+
+template <class T>
+Vec4<T> as_wxyz(const Quat<T>& q) {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+
+// all pair energies of one frame; when force is given, adds dE/dx_j of every penetrating pair to it
+template <class T>
+Energy<T> pair_energy(const Skeleton& skel, const Params& params, const Vec3<T>* x,
+                      std::vector<std::uint8_t>* pair_penetrating, Vec3<T>* force) {
+  Energy<T> out;
+  if (pair_penetrating) pair_penetrating->assign(static_cast<std::size_t>(skel.num_pairs()), 0);
+  const T lambda = T(params.lambda);
+  std::size_t k = 0;
+
+  // spheres: pen = r_i + r_j - |x_i - x_j|
+  for (const JointPair& pair : skel.sphere_pairs) {
+    const Vec3<T> diff = x[pair.i] - x[pair.j];
+    const T dist = diff.norm();
+    const T pen = T(skel.joint_radius[pair.i]) + T(skel.joint_radius[pair.j]) - dist;
+    if (pen > T(0)) {
+      out.sphere += pen * pen;
+      out.penetration = std::max(out.penetration, pen);
+      if (pair_penetrating) (*pair_penetrating)[k] = 1;
+      // coincident centres have no direction to push along: no gradient contribution
+      if (force && dist > T(0)) {
+        const Vec3<T> push = (T(-2) * pen / dist) * diff;
+        force[pair.i] += push;
+        force[pair.j] -= push;
+      }
+    }
+    ++k;
+  }
+
+  // capsules: pen = r_m + r_n - distance between bones [x_p(m), x_m] and [x_p(n), x_n]
+  for (const BonePair& pair : skel.capsule_pairs) {
+    const int pm = skel.joint_parent[pair.m];
+    const int pn = skel.joint_parent[pair.n];
+    const SegmentClosest<T> closest = closest_segment_segment<T>(x[pm], x[pair.m], x[pn], x[pair.n]);
+    const T pen = T(skel.capsule_radius(pair.m)) + T(skel.capsule_radius(pair.n)) - closest.distance;
+    if (pen > T(0)) {
+      out.capsule += pen * pen;
+      out.penetration = std::max(out.penetration, pen);
+      if (pair_penetrating) (*pair_penetrating)[k] = 1;
+      if (force) {
+        const Vec3<T> c1 = x[pm] + closest.s * (x[pair.m] - x[pm]);
+        const Vec3<T> c2 = x[pn] + closest.t * (x[pair.n] - x[pn]);
+        const Vec3<T> diff = c1 - c2;
+        const T dist = diff.norm();
+        // intersecting centre lines (distance 0) have no direction: no gradient contribution
+        if (dist > T(0)) {
+          const Vec3<T> push = (T(-2) * lambda * pen / dist) * diff;
+          force[pm] += (T(1) - closest.s) * push;
+          force[pair.m] += closest.s * push;
+          force[pn] -= (T(1) - closest.t) * push;
+          force[pair.n] -= closest.t * push;
+        }
+      }
+    }
+    ++k;
+  }
+  out.total = out.sphere + lambda * out.capsule;
+  return out;
+}
+
+// float parts of a double energy; a positive energy never rounds to 0, so "clean" means the same in both
+EnergyParts to_parts(const Energy<double>& e) {
+  auto narrow = [](double v) {
+    const float f = static_cast<float>(v);
+    return (v > 0.0 && f == 0.0f) ? std::numeric_limits<float>::denorm_min() : f;
+  };
+  return {narrow(e.sphere), narrow(e.capsule), narrow(e.total), narrow(e.penetration)};
+}
+
+}  // namespace
+
+template <class T>
+void forward_kinematics(const Skeleton& skel, const Quat<T>* local_rotation, const Vec3<T>& root_translation,
+                        Vec3<T>* world_position, Quat<T>* world_rotation) {
+  DECLASH_ASSERT(skel.num_joints > 0);
+  // R(q) is the rotation of q / |q|: quaternions inside the validity tolerance still rotate rigidly
+  world_rotation[0] = local_rotation[0].normalized();
+  world_position[0] = root_translation;
+  for (int j = 1; j < skel.num_joints; ++j) {
+    const int p = skel.joint_parent[j];
+    world_position[j] = world_position[p] + world_rotation[p] * offset_of<T>(skel, j);
+    world_rotation[j] = world_rotation[p] * local_rotation[j].normalized();
+  }
+}
+
+template <class T>
+Energy<T> energy(const Skeleton& skel, const Params& params, const Vec3<T>* world_position,
+                 std::vector<std::uint8_t>* pair_penetrating) {
+  return pair_energy<T>(skel, params, world_position, pair_penetrating, nullptr);
+}
+
+template <class T>
+Energy<T> energy_and_gradient(const Skeleton& skel, const Params& params, const Quat<T>* local_rotation,
+                              Vec4<T>* gradient) {
+  const auto joints = static_cast<std::size_t>(skel.num_joints);
+  std::vector<Vec3<T>> x(joints);
+  std::vector<Quat<T>> world_rotation(joints);
+  // E does not depend on the root translation (DESIGN §1.6): put the root at the origin
+  forward_kinematics<T>(skel, local_rotation, Vec3<T>::Zero(), x.data(), world_rotation.data());
+
+  // position gradients f_j = dE/dx_j
+  std::vector<Vec3<T>> force_sum(joints, Vec3<T>::Zero());
+  const Energy<T> out = pair_energy<T>(skel, params, x.data(), nullptr, force_sum.data());
+
+  // bottom-up subtree sums F_k and M_k (children have larger indices than their parents)
+  std::vector<Vec3<T>> moment_sum(joints);
+  for (std::size_t j = 0; j < joints; ++j) moment_sum[j] = x[j].cross(force_sum[j]);
+  for (int j = skel.num_joints - 1; j > 0; --j) {
+    const int p = skel.joint_parent[j];
+    force_sum[p] += force_sum[j];
+    moment_sum[p] += moment_sum[j];
+  }
+
+  // g_k = 2 q_k (x) (0, R_k^T tau_k) / |q_k|, projected onto the tangent space of q_k
+  gradient[0] = Vec4<T>::Zero();
+  for (int k = 1; k < skel.num_joints; ++k) {
+    const Vec3<T> tau = moment_sum[k] - x[k].cross(force_sum[k]);
+    const Vec3<T> body_tau = world_rotation[k].conjugate() * tau;
+    const T norm = local_rotation[k].norm();
+    const Quat<T> unit = local_rotation[k].normalized();
+    const Quat<T> g = unit * Quat<T>(T(0), body_tau.x(), body_tau.y(), body_tau.z());
+    Vec4<T> grad = (T(2) / norm) * as_wxyz(g);
+    const Vec4<T> q = as_wxyz(unit);
+    grad -= q.dot(grad) * q;
+    gradient[k] = grad;
+  }
+  return out;
+}
+
+FrameStats repair_seed(const Skeleton& skel, const Params& params, Quat<float>* local_rotation) {
+  const auto joints = static_cast<std::size_t>(skel.num_joints);
+  FrameStats stats;
+
+  // the whole descent runs in double on a double copy; the frame is rounded to float once, at the end
+  std::vector<Quat<double>> q(joints);
+  for (std::size_t j = 0; j < joints; ++j) q[j] = local_rotation[j].cast<double>();
+  std::vector<Vec4<double>> gradient(joints);
+
+  Energy<double> e = energy_and_gradient<double>(skel, params, q.data(), gradient.data());
+  stats.before = to_parts(e);
+  if (e.total == 0.0) {
+    // clean: the frame is not touched at all
+    stats.after = stats.before;
+    stats.status = FrameStatus::clean;
+    return stats;
+  }
+
+  // q <- normalize(q - eta g) on the non-root joints, until the step budget is spent or E is exactly 0
+  const double eta = double(params.step_size);
+  int steps = 0;
+  while (steps < params.steps && e.total > 0.0) {
+    for (std::size_t j = 1; j < joints; ++j) {
+      const Vec4<double> next = (as_wxyz(q[j]) - eta * gradient[j]).normalized();
+      q[j] = Quat<double>(next[0], next[1], next[2], next[3]);
+    }
+    ++steps;
+    e = energy_and_gradient<double>(skel, params, q.data(), gradient.data());
+  }
+
+  // write back the non-root joints; the root quaternion keeps its bits
+  for (std::size_t j = 1; j < joints; ++j) local_rotation[j] = q[j].cast<float>();
+
+  // the after energy describes the float frame that is returned
+  std::vector<Quat<double>> written(joints);
+  for (std::size_t j = 0; j < joints; ++j) written[j] = local_rotation[j].cast<double>();
+  std::vector<Vec3<double>> x(joints);
+  std::vector<Quat<double>> world_rotation(joints);
+  forward_kinematics<double>(skel, written.data(), Vec3<double>::Zero(), x.data(), world_rotation.data());
+  stats.after = to_parts(energy<double>(skel, params, x.data()));
+  stats.steps = steps;
+  stats.status = classify(stats.before, stats.after, params.tolerance);
+  return stats;
+}
+
+FrameStatus classify(const EnergyParts& before, const EnergyParts& after, float tolerance) {
+  if (before.total == 0.0f) return FrameStatus::clean;
+  if (after.penetration <= tolerance) return FrameStatus::repaired;
+  if (after.total < before.total) return FrameStatus::reduced;
+  return FrameStatus::unchanged;
+}
+
+// float and double are the two precisions the engine and its tests use
+template void forward_kinematics<float>(const Skeleton&, const Quat<float>*, const Vec3<float>&, Vec3<float>*,
+                                        Quat<float>*);
+template void forward_kinematics<double>(const Skeleton&, const Quat<double>*, const Vec3<double>&,
+                                         Vec3<double>*, Quat<double>*);
+template Energy<float> energy<float>(const Skeleton&, const Params&, const Vec3<float>*,
+                                     std::vector<std::uint8_t>*);
+template Energy<double> energy<double>(const Skeleton&, const Params&, const Vec3<double>*,
+                                       std::vector<std::uint8_t>*);
+template Energy<float> energy_and_gradient<float>(const Skeleton&, const Params&, const Quat<float>*,
+                                                  Vec4<float>*);
+template Energy<double> energy_and_gradient<double>(const Skeleton&, const Params&, const Quat<double>*,
+                                                    Vec4<double>*);
+
+}  // namespace declash::engine::scalar

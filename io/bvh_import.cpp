@@ -1,0 +1,186 @@
+#include "io/bvh_import.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <system_error>
+
+#include "io/bvh_reader.hpp"
+#include "io/error.hpp"
+
+namespace declash::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool has_bvh_extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".bvh";
+}
+
+// every *.bvh below folder, sorted by path relative to it so the clip order never depends on the file system
+std::vector<BvhSource> folder_sources(const fs::path& folder) {
+  std::vector<std::pair<std::string, fs::path>> found;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(folder, fs::directory_options::skip_permission_denied, ec);
+  for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    std::error_code type_ec;
+    if (it->is_regular_file(type_ec) && has_bvh_extension(it->path()))
+      found.emplace_back(it->path().lexically_relative(folder).generic_string(), it->path());
+  }
+  if (ec) throw Error(ErrorKind::missing_input, folder.string() + ": cannot list folder: " + ec.message());
+  if (found.empty()) throw Error(ErrorKind::missing_input, folder.string() + ": no .bvh files in this folder");
+  std::sort(found.begin(), found.end());
+  std::vector<BvhSource> out;
+  for (auto& [relative, file] : found) out.push_back({file, bvh_clip_name(relative)});
+  return out;
+}
+
+// how clip's topology differs from the reference's, or empty when it does not
+std::string topology_difference(const engine::SkeletonSpec& ref, const engine::SkeletonSpec& clip) {
+  const std::size_t n = clip.joint_parent.size();
+  if (n != ref.joint_parent.size())
+    return std::to_string(n) + " joints, expected " + std::to_string(ref.joint_parent.size());
+  for (std::size_t j = 0; j < n; ++j) {
+    if (clip.joint_name[j] == ref.joint_name[j] && clip.joint_parent[j] == ref.joint_parent[j]) continue;
+    auto describe = [](const engine::SkeletonSpec& s, std::size_t k) {
+      const std::int32_t p = s.joint_parent[k];
+      return "'" + s.joint_name[k] + "' (parent " + (p < 0 ? std::string("none") : "'" + s.joint_name[p] + "'") + ")";
+    };
+    return "joint " + std::to_string(j) + " is " + describe(clip, j) + ", expected " + describe(ref, j);
+  }
+  return {};
+}
+
+// one line per distinct warning, however many files share it
+void summarise_warnings(const std::vector<BvhClip>& infos, const LengthUnit& unit, std::vector<std::string>& out) {
+  const std::size_t total = infos.size();
+  auto files_note = [total](std::size_t count, const std::string& first) {
+    if (total == 1) return first + ": ";
+    if (count == 1) return first + " (1 of " + std::to_string(total) + " files): ";
+    return first + " and " + std::to_string(count - 1) + " more of " + std::to_string(total) + " files: ";
+  };
+  std::map<std::string, std::pair<std::size_t, std::string>> promotions;  // text -> (files, first file)
+  std::vector<std::string> order;
+  for (const BvhClip& c : infos) {
+    const std::string text = promotion_warning(c);
+    if (text.empty()) continue;
+    auto [it, fresh] = promotions.try_emplace(text, 0, c.source);
+    if (fresh) order.push_back(text);
+    ++it->second.first;
+  }
+  for (const std::string& text : order) out.push_back(files_note(promotions[text].first, promotions[text].second) + text);
+
+  std::size_t wrong = 0;
+  const BvhClip* first = nullptr;
+  double lo = 0.0, hi = 0.0;
+  for (const BvhClip& c : infos) {
+    if (height_warning(c, unit).empty()) continue;
+    if (wrong++ == 0) {
+      first = &c;
+      lo = hi = c.height;
+    }
+    lo = std::min(lo, c.height);
+    hi = std::max(hi, c.height);
+  }
+  if (first != nullptr) {
+    std::string text = height_warning(*first, unit);
+    if (wrong > 1) text += " (heights from " + std::to_string(lo) + " to " + std::to_string(hi) + " m)";
+    out.push_back(files_note(wrong, first->source) + text);
+  }
+}
+
+}  // namespace
+
+std::string bvh_clip_name(const fs::path& relative) {
+  std::string name = fs::path(relative).replace_extension().generic_string();
+  std::replace(name.begin(), name.end(), '/', '_');
+  std::replace(name.begin(), name.end(), '\\', '_');
+  return name;
+}
+
+std::vector<BvhSource> collect_bvh_sources(const std::vector<fs::path>& inputs) {
+  std::vector<BvhSource> out;
+  for (const fs::path& input : inputs) {
+    std::error_code ec;
+    const fs::file_status status = fs::status(input, ec);
+    if (ec || !fs::exists(status))
+      throw Error(ErrorKind::missing_input, input.string() + ": no such file or folder");
+    if (fs::is_directory(status)) {
+      std::vector<BvhSource> inside = folder_sources(input);
+      out.insert(out.end(), inside.begin(), inside.end());
+    } else {
+      out.push_back({input, bvh_clip_name(input.filename())});
+    }
+  }
+  if (out.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
+  // clip names are how masks and statistics refer to clips: they must be unique
+  std::map<std::string, const BvhSource*> seen;
+  for (const BvhSource& s : out) {
+    auto [it, fresh] = seen.emplace(s.clip_name, &s);
+    if (!fresh)
+      throw Error(ErrorKind::bad_data, "clip name '" + s.clip_name + "' would be given to both " +
+                                           it->second->file.string() + " and " + s.file.string() +
+                                           ": import them from a common folder so their names keep their paths");
+  }
+  return out;
+}
+
+engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
+                              std::vector<std::string>* warnings) {
+  if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
+  engine::MotionData data;
+  engine::MotionHeader& header = data.header;
+  std::vector<float> offsets;            // [K][J][3], kept only if some clip differs from the first
+  bool offsets_differ = false;
+  std::vector<std::string> mismatches;   // files whose topology differs from the first
+  std::vector<BvhClip> infos;            // per-clip facts for the warnings, without their frames
+
+  for (const BvhSource& source : sources) {
+    BvhClip clip = read_bvh(source.file, unit, nullptr);
+    if (infos.empty()) {
+      header.skeleton = clip.skeleton;
+    } else if (const std::string diff = topology_difference(header.skeleton, clip.skeleton); !diff.empty()) {
+      // keep reading, so the error lists every file that differs, not only the first
+      mismatches.push_back(source.file.string() + " (" + diff + ")");
+    }
+    if (mismatches.empty()) {
+      offsets_differ = offsets_differ || clip.skeleton.joint_offset != header.skeleton.joint_offset;
+      offsets.insert(offsets.end(), clip.skeleton.joint_offset.begin(), clip.skeleton.joint_offset.end());
+      header.clips.push_back({source.clip_name, header.num_frames, clip.num_frames, clip.fps});
+      header.num_frames += clip.num_frames;
+      auto& frames = data.frames;
+      frames.local_rotation.insert(frames.local_rotation.end(), clip.local_rotation.begin(), clip.local_rotation.end());
+      frames.root_translation.insert(frames.root_translation.end(), clip.root_translation.begin(),
+                                     clip.root_translation.end());
+    }
+    clip.local_rotation = {};
+    clip.root_translation = {};
+    infos.push_back(std::move(clip));
+  }
+
+  if (!mismatches.empty()) {
+    std::string list;
+    constexpr std::size_t kListed = 20;
+    for (std::size_t k = 0; k < std::min(kListed, mismatches.size()); ++k) list += "\n  " + mismatches[k];
+    if (mismatches.size() > kListed) list += "\n  ... and " + std::to_string(mismatches.size() - kListed) + " more";
+    throw Error(ErrorKind::bad_data, std::to_string(mismatches.size()) + " of " + std::to_string(sources.size()) +
+                                         " BVH files differ in topology (joint names and parents) from " +
+                                         sources.front().file.string() + " (" +
+                                         std::to_string(header.skeleton.joint_parent.size()) +
+                                         " joints); one dataset holds one topology:" + list);
+  }
+  if (offsets_differ) header.clip_joint_offset = std::move(offsets);
+  data.frames.begin = 0;
+  data.frames.count = header.num_frames;
+  if (warnings != nullptr) summarise_warnings(infos, unit, *warnings);
+  return data;
+}
+
+engine::MotionData import_bvh_paths(const std::vector<fs::path>& inputs, const LengthUnit& unit,
+                                    std::vector<std::string>* warnings) {
+  return import_bvh(collect_bvh_sources(inputs), unit, warnings);
+}
+
+}  // namespace declash::io

@@ -1,0 +1,432 @@
+#include "io/hdf5_reader.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "engine/assert.hpp"
+#include "io/hdf5_reader_impl.hpp"
+#include "io/hdf5_strings.hpp"
+
+namespace declash::io {
+
+namespace {
+
+using h5::Handle;
+
+enum class ValueClass { integer, floating, string };
+
+// one expected dimension: a known size, or any size named by its symbol (N, J, K)
+struct Dim {
+  std::int64_t size;  // -1: any
+  const char* symbol;
+};
+
+std::string shape_text(const std::vector<std::int64_t>& dims) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < dims.size(); ++i) {
+    if (i > 0) text += ',';
+    text += std::to_string(dims[i]);
+  }
+  return text + "]";
+}
+
+std::string shape_text(const std::vector<Dim>& dims) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < dims.size(); ++i) {
+    if (i > 0) text += ',';
+    text += dims[i].size >= 0 ? std::to_string(dims[i].size) : std::string(dims[i].symbol);
+  }
+  return text + "]";
+}
+
+const char* expected_text(ValueClass value_class) {
+  switch (value_class) {
+    case ValueClass::integer: return "integers";
+    case ValueClass::floating: return "float32 or float64";
+    case ValueClass::string: return "strings";
+  }
+  return "?";
+}
+
+// "int32", "uint8", "float64", "string", "compound", ... for messages
+std::string type_text(hid_t type) {
+  const std::size_t bits = 8 * H5Tget_size(type);
+  switch (H5Tget_class(type)) {
+    case H5T_INTEGER:
+      return (H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(bits);
+    case H5T_FLOAT: return "float" + std::to_string(bits);
+    case H5T_STRING: return "string";
+    case H5T_COMPOUND: return "compound";
+    case H5T_ENUM: return "enum";
+    case H5T_ARRAY: return "array";
+    case H5T_VLEN: return "vlen";
+    case H5T_OPAQUE: return "opaque";
+    case H5T_REFERENCE: return "reference";
+    case H5T_BITFIELD: return "bitfield";
+    default: return "unknown";
+  }
+}
+
+bool type_matches(hid_t type, ValueClass value_class) {
+  const H5T_class_t c = H5Tget_class(type);
+  switch (value_class) {
+    case ValueClass::integer: return c == H5T_INTEGER;
+    case ValueClass::floating: return c == H5T_FLOAT && (H5Tget_size(type) == 4 || H5Tget_size(type) == 8);
+    case ValueClass::string: return c == H5T_STRING;
+  }
+  return false;
+}
+
+// The reader's validation steps, each naming the file and the object in its messages.
+class Validator {
+ public:
+  Validator(const std::string& path, hid_t file) : path_(path), file_(file) {}
+
+  std::string where(const std::string& object) const { return path_ + ":" + object; }
+  [[noreturn]] void reject(const std::string& object, const std::string& what) const {
+    throw Error(ErrorKind::bad_data, where(object) + ": " + what);
+  }
+
+  bool exists(const std::string& object) const {
+    // check each level: H5Lexists fails (rather than returning false) below a missing group
+    std::size_t slash = 0;
+    while ((slash = object.find('/', slash + 1)) != std::string::npos) {
+      if (H5Lexists(file_, object.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
+    }
+    return H5Lexists(file_, object.c_str(), H5P_DEFAULT) > 0;
+  }
+
+  // Opens a dataset and checks its element class and shape; returns its dimensions.
+  Handle open(const std::string& name, ValueClass value_class, const std::vector<Dim>& expected,
+              std::vector<std::int64_t>& dims, hid_t dapl = H5P_DEFAULT) const {
+    if (!exists(name))
+      reject(name, std::string("missing (expected ") + expected_text(value_class) + " " + shape_text(expected) + ")");
+    Handle object = h5::check_handle(H5Oopen(file_, name.c_str(), H5P_DEFAULT), ErrorKind::bad_data, where(name),
+                                     "cannot open");
+    if (H5Iget_type(object.get()) != H5I_DATASET) reject(name, "expected a dataset, found a group or named type");
+    object.reset();
+    Handle dataset = h5::check_handle(H5Dopen2(file_, name.c_str(), dapl), ErrorKind::bad_data, where(name),
+                                      "cannot open the dataset");
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(name),
+                                         "cannot read the datatype");
+    const Handle space = h5::check_handle(H5Dget_space(dataset.get()), ErrorKind::bad_data, where(name),
+                                          "cannot read the dataspace");
+    const int rank = h5::check(H5Sget_simple_extent_ndims(space.get()), ErrorKind::bad_data, where(name),
+                               "cannot read the rank");
+    std::vector<hsize_t> raw(static_cast<std::size_t>(rank));
+    if (rank > 0) H5Sget_simple_extent_dims(space.get(), raw.data(), nullptr);
+    dims.assign(raw.begin(), raw.end());
+
+    bool ok = type_matches(type.get(), value_class) && dims.size() == expected.size();
+    for (std::size_t i = 0; ok && i < dims.size(); ++i) ok = expected[i].size < 0 || expected[i].size == dims[i];
+    if (!ok)
+      reject(name, std::string("expected ") + expected_text(value_class) + " " + shape_text(expected) + ", got " +
+                       type_text(type.get()) + " " + shape_text(dims));
+    return dataset;
+  }
+
+  std::vector<std::int64_t> integers(const std::string& name, const std::vector<Dim>& expected,
+                                     std::vector<std::int64_t>& dims) const {
+    const Handle dataset = open(name, ValueClass::integer, expected, dims);
+    std::vector<std::int64_t> values(element_count(dims));
+    h5::check(H5Dread(dataset.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+              ErrorKind::bad_data, where(name), "cannot read");
+    return values;
+  }
+
+  std::vector<float> floats(const std::string& name, const std::vector<Dim>& expected,
+                            std::vector<std::int64_t>& dims) const {
+    const Handle dataset = open(name, ValueClass::floating, expected, dims);
+    std::vector<float> values(element_count(dims));
+    h5::check(H5Dread(dataset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+              ErrorKind::bad_data, where(name), "cannot read");
+    return values;
+  }
+
+  std::vector<std::string> strings(const std::string& name, const std::vector<Dim>& expected,
+                                   std::vector<std::int64_t>& dims) const {
+    const Handle dataset = open(name, ValueClass::string, expected, dims);
+    return h5::read_string_dataset(dataset.get(), ErrorKind::bad_data, where(name));
+  }
+
+  // A scalar (or one-element) attribute of the root group.
+  Handle root_attribute(const char* name, ValueClass value_class, const std::string& requirement) const {
+    const std::string object = std::string("/ attribute ") + name;
+    if (H5Aexists(file_, name) <= 0) reject(object, "missing (required: " + requirement + ")");
+    Handle attribute = h5::check_handle(H5Aopen(file_, name, H5P_DEFAULT), ErrorKind::bad_data, where(object),
+                                        "cannot open");
+    const Handle type = h5::check_handle(H5Aget_type(attribute.get()), ErrorKind::bad_data, where(object),
+                                         "cannot read the datatype");
+    const Handle space = h5::check_handle(H5Aget_space(attribute.get()), ErrorKind::bad_data, where(object),
+                                          "cannot read the dataspace");
+    if (!type_matches(type.get(), value_class) || H5Sget_simple_extent_npoints(space.get()) != 1)
+      reject(object, std::string("expected one of ") + expected_text(value_class) + " (" + requirement + "), got " +
+                         type_text(type.get()) + " with " +
+                         std::to_string(H5Sget_simple_extent_npoints(space.get())) + " elements");
+    return attribute;
+  }
+
+  std::string root_string(const char* name, const std::string& requirement) const {
+    const Handle attribute = root_attribute(name, ValueClass::string, requirement);
+    return h5::read_string_attribute(attribute.get(), ErrorKind::bad_data, where(std::string("/ attribute ") + name))
+        .front();
+  }
+
+  std::int64_t root_integer(const char* name, const std::string& requirement) const {
+    const Handle attribute = root_attribute(name, ValueClass::integer, requirement);
+    std::int64_t value = 0;
+    h5::check(H5Aread(attribute.get(), H5T_NATIVE_INT64, &value), ErrorKind::bad_data,
+              where(std::string("/ attribute ") + name), "cannot read");
+    return value;
+  }
+
+  static std::size_t element_count(const std::vector<std::int64_t>& dims) {
+    return static_cast<std::size_t>(
+        std::accumulate(dims.begin(), dims.end(), std::int64_t{1}, std::multiplies<std::int64_t>()));
+  }
+
+ private:
+  const std::string& path_;
+  hid_t file_;
+};
+
+std::string clip_label(const std::vector<engine::ClipInfo>& clips, std::size_t k) {
+  return "clip " + std::to_string(k) + " (" + clips[k].name + ")";
+}
+
+std::string range_text(const engine::ClipInfo& clip) {
+  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string temporaries
+  std::string text = "[";
+  text += std::to_string(clip.start);
+  text += ", ";
+  text += std::to_string(clip.start + clip.length);
+  return text + ")";
+}
+
+void read_root_attributes(const Validator& v, Hdf5Reader::Impl& impl) {
+  const std::string format = v.root_string("format", "\"declash.motion\"");
+  if (format != "declash.motion") v.reject("/ attribute format", "expected \"declash.motion\", got \"" + format + "\"");
+  const std::int64_t version = v.root_integer("format_version", "1");
+  if (version != 1) v.reject("/ attribute format_version", "expected 1, got " + std::to_string(version));
+  const std::string order = v.root_string("quat_order", "\"xyzw\" or \"wxyz\"; the order is never guessed");
+  const std::optional<QuatOrder> parsed = parse_quat_order(order);
+  if (!parsed) v.reject("/ attribute quat_order", "expected \"xyzw\" or \"wxyz\", got \"" + order + "\"");
+  impl.quat_order = *parsed;
+}
+
+void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
+  std::vector<std::int64_t> dims;
+  spec.joint_name = v.strings("/skeleton/node_names", {{-1, "J"}}, dims);
+  const std::int64_t joints = dims[0];
+  const std::vector<std::int64_t> parents = v.integers("/skeleton/parent_indices", {{joints, "J"}}, dims);
+  spec.joint_parent.resize(parents.size());
+  for (std::size_t j = 0; j < parents.size(); ++j) {
+    if (parents[j] < -1 || parents[j] >= joints)
+      v.reject("/skeleton/parent_indices",
+               "joint " + std::to_string(j) + " (" + spec.joint_name[j] + "): parent " + std::to_string(parents[j]) +
+                   " is not -1 or a joint index in [0, " + std::to_string(joints) + ")");
+    spec.joint_parent[j] = static_cast<std::int32_t>(parents[j]);
+  }
+
+  // validate in stages so the message names the dataset at fault: topology, then offsets, then radii
+  spec.joint_offset.assign(static_cast<std::size_t>(joints) * 3, 0.0f);
+  if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
+    v.reject("/skeleton/parent_indices", problem);
+  spec.joint_offset = v.floats("/skeleton/local_translation", {{joints, "J"}, {3, "3"}}, dims);
+  if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
+    v.reject("/skeleton/local_translation", problem);
+  if (v.exists("/skeleton/sphere_radius")) {
+    spec.joint_radius = v.floats("/skeleton/sphere_radius", {{joints, "J"}}, dims);
+    if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
+      v.reject("/skeleton/sphere_radius", problem);
+  }
+}
+
+void read_clips(const Validator& v, engine::MotionHeader& header) {
+  std::vector<std::int64_t> dims;
+  const std::vector<std::string> names = v.strings("/clips/name", {{-1, "K"}}, dims);
+  const std::int64_t clips = dims[0];
+  const std::vector<std::int64_t> start = v.integers("/clips/start", {{clips, "K"}}, dims);
+  const std::vector<std::int64_t> length = v.integers("/clips/length", {{clips, "K"}}, dims);
+  const std::vector<float> fps = v.floats("/clips/fps", {{clips, "K"}}, dims);
+  const std::int64_t joints = header.num_joints();
+  if (v.exists("/clips/local_translation")) {
+    header.clip_joint_offset = v.floats("/clips/local_translation", {{clips, "K"}, {joints, "J"}, {3, "3"}}, dims);
+    for (std::size_t i = 0; i < header.clip_joint_offset.size(); ++i)
+      if (!std::isfinite(header.clip_joint_offset[i]))
+        v.reject("/clips/local_translation", "clip " + std::to_string(i / (3 * joints)) + " (" +
+                                                 names[i / (3 * joints)] + "): joint " +
+                                                 std::to_string(i / 3 % joints) + " offset is not finite");
+  }
+
+  header.clips.resize(static_cast<std::size_t>(clips));
+  for (std::size_t k = 0; k < header.clips.size(); ++k) {
+    header.clips[k] = {names[k], start[k], length[k], fps[k]};
+    if (start[k] < 0) v.reject("/clips/start", clip_label(header.clips, k) + ": start " + std::to_string(start[k]) + " is negative");
+    if (length[k] < 0)
+      v.reject("/clips/length", clip_label(header.clips, k) + ": length " + std::to_string(length[k]) + " is negative");
+    if (start[k] > header.num_frames - length[k])
+      v.reject("/clips/length", clip_label(header.clips, k) + ": frames " + range_text(header.clips[k]) +
+                                    " run past the end of /frames (N = " + std::to_string(header.num_frames) + ")");
+    if (!std::isfinite(fps[k]) || fps[k] <= 0.0f)
+      v.reject("/clips/fps", clip_label(header.clips, k) + ": fps must be finite and > 0, got " + std::to_string(fps[k]));
+  }
+
+  // overlaps: sort the non-empty clips by start, then each must begin at or after its predecessor's end
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < header.clips.size(); ++k)
+    if (header.clips[k].length > 0) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return header.clips[a].start < header.clips[b].start; });
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const engine::ClipInfo& prev = header.clips[order[i - 1]];
+    const engine::ClipInfo& cur = header.clips[order[i]];
+    if (cur.start < prev.start + prev.length)
+      v.reject("/clips/start", clip_label(header.clips, order[i]) + " " + range_text(cur) + " overlaps " +
+                                   clip_label(header.clips, order[i - 1]) + " " + range_text(prev));
+  }
+}
+
+// chunk length along N and the filters of /frames/local_rotation; refuses filters this HDF5 lacks
+FrameLayout read_layout(const Validator& v, hid_t dataset, const std::string& name) {
+  FrameLayout layout;
+  const Handle dcpl = h5::check_handle(H5Dget_create_plist(dataset), ErrorKind::bad_data, v.where(name),
+                                       "cannot read the creation properties");
+  if (H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
+    hsize_t chunk[8] = {0};
+    if (H5Pget_chunk(dcpl.get(), 8, chunk) >= 1 && chunk[0] > 0) layout.chunk_frames = static_cast<std::int64_t>(chunk[0]);
+  }
+  const int filters = H5Pget_nfilters(dcpl.get());
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0;
+    unsigned values[8] = {0};
+    std::size_t value_count = 8;
+    char filter_name[64] = {0};
+    unsigned config = 0;
+    const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &value_count, values,
+                                           sizeof(filter_name), filter_name, &config);
+    if (id == H5Z_FILTER_DEFLATE) layout.gzip_level = value_count > 0 ? static_cast<int>(values[0]) : 6;
+    if (id == H5Z_FILTER_SHUFFLE) layout.shuffle = true;
+    if (H5Zfilter_avail(id) <= 0)
+      v.reject(name, "compressed with filter " + std::to_string(id) + " (" + filter_name +
+                         "), which this HDF5 library cannot decode");
+  }
+  return layout;
+}
+
+}  // namespace
+
+Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  impl.path = path;
+
+  // a file that is absent or unreadable is missing input; one HDF5 cannot open is bad data
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(ErrorKind::missing_input, path + ": " + (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  if (!std::ifstream(path, std::ios::binary).good()) throw Error(ErrorKind::missing_input, path + ": cannot be read");
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    (void)h5::error_stack();
+    throw Error(ErrorKind::bad_data, path + ": not an HDF5 file");
+  }
+  impl.file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
+                               "cannot open the HDF5 file (truncated or corrupt)");
+
+  const Validator v(impl.path, impl.file.get());
+  read_root_attributes(v, impl);
+  engine::MotionHeader& header = impl.header;
+  read_skeleton(v, header.skeleton);
+  const std::int64_t joints = header.num_joints();
+
+  // frames: a chunk cache of a few MiB so that shards not aligned to chunks decompress each chunk once
+  const Handle dapl = h5::check_handle(H5Pcreate(H5P_DATASET_ACCESS), ErrorKind::bad_data, path, "cannot create a plist");
+  h5::check(H5Pset_chunk_cache(dapl.get(), 1009, std::size_t{8} << 20, 1.0), ErrorKind::bad_data, path,
+            "cannot size the chunk cache");
+  std::vector<std::int64_t> dims;
+  impl.rotation = v.open("/frames/local_rotation", ValueClass::floating, {{-1, "N"}, {joints, "J"}, {4, "4"}}, dims,
+                         dapl.get());
+  header.num_frames = dims[0];
+  impl.translation = v.open("/frames/root_translation", ValueClass::floating, {{header.num_frames, "N"}, {3, "3"}},
+                            dims, dapl.get());
+  impl.layout = read_layout(v, impl.rotation.get(), "/frames/local_rotation");
+  (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
+
+  read_clips(v, header);
+}
+
+Hdf5Reader::~Hdf5Reader() {
+  const h5::ErrorPrinterGuard quiet;
+  impl_.reset();
+}
+
+const engine::MotionHeader& Hdf5Reader::header() const { return impl_->header; }
+std::int64_t Hdf5Reader::chunk_frames() const { return impl_->layout.chunk_frames; }
+const std::string& Hdf5Reader::path() const { return impl_->path; }
+QuatOrder Hdf5Reader::quat_order() const { return impl_->quat_order; }
+const FrameLayout& Hdf5Reader::layout() const { return impl_->layout; }
+
+namespace {
+
+// reads rows [begin, begin + count) of a [N, ...] dataset into memory as float32
+void read_rows(hid_t dataset, std::int64_t begin, std::int64_t count, hsize_t row_values_a, hsize_t row_values_b,
+               int rank, float* out, const std::string& context) {
+  const hsize_t start[3] = {static_cast<hsize_t>(begin), 0, 0};
+  const hsize_t extent[3] = {static_cast<hsize_t>(count), row_values_a, row_values_b};
+  const Handle file_space = h5::check_handle(H5Dget_space(dataset), ErrorKind::bad_data, context, "cannot read the dataspace");
+  h5::check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr),
+            ErrorKind::bad_data, context, "cannot select frames");
+  const Handle memory_space = h5::check_handle(H5Screate_simple(rank, extent, nullptr), ErrorKind::bad_data, context,
+                                               "cannot create a dataspace");
+  h5::check(H5Dread(dataset, H5T_NATIVE_FLOAT, memory_space.get(), file_space.get(), H5P_DEFAULT, out),
+            ErrorKind::bad_data, context,
+            ("cannot read frames [" + std::to_string(begin) + ", " + std::to_string(begin + count) + ")").c_str());
+}
+
+}  // namespace
+
+void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
+  const Impl& impl = *impl_;
+  DECLASH_ASSERT(begin >= 0 && count >= 0 && begin <= impl.header.num_frames - count);
+  const h5::ErrorPrinterGuard quiet;
+  const int joints = impl.header.num_joints();
+  out.begin = begin;
+  out.resize(count, joints);
+  if (count == 0) return;
+
+  read_rows(impl.rotation.get(), begin, count, static_cast<hsize_t>(joints), 4, 3, out.local_rotation.data(),
+            impl.path + ":/frames/local_rotation");
+  // the engine works in (w, x, y, z): rotate xyzw files' components one place to the right
+  if (impl.quat_order == QuatOrder::xyzw) {
+    float* q = out.local_rotation.data();
+    const std::size_t quats = static_cast<std::size_t>(count) * static_cast<std::size_t>(joints);
+    for (std::size_t i = 0; i < quats; ++i, q += 4) {
+      const float w = q[3];
+      q[3] = q[2];
+      q[2] = q[1];
+      q[1] = q[0];
+      q[0] = w;
+    }
+  }
+
+  read_rows(impl.translation.get(), begin, count, 3, 1, 2, out.root_translation.data(),
+            impl.path + ":/frames/root_translation");
+  for (std::size_t i = 0; i < out.root_translation.size(); ++i) {
+    if (!std::isfinite(out.root_translation[i])) {
+      const std::size_t f = i / 3;
+      const float* t = &out.root_translation[3 * f];
+      throw Error(ErrorKind::bad_data, impl.path + ":/frames/root_translation: frame " +
+                                           std::to_string(begin + static_cast<std::int64_t>(f)) +
+                                           " is not finite (" + std::to_string(t[0]) + ", " + std::to_string(t[1]) +
+                                           ", " + std::to_string(t[2]) + ")");
+    }
+  }
+}
+
+}  // namespace declash::io

@@ -1,0 +1,47 @@
+#pragma once
+// Reads a declash.motion v1 file (DESIGN §2) as a FrameSource, streaming frame ranges by hyperslab.
+// The constructor opens the file read-only and validates everything that does not need the frames:
+// root attributes, every dataset's type and shape, the skeleton (a tree in parents-first order), the
+// clip table (no overlaps, nothing past N). read() validates the frames it returns (finite root
+// translations); quaternion validity is left to the engine (a per-frame `invalid` status).
+// Every failure throws io::Error naming the file, the dataset and the index.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "engine/pipeline/frame_io.hpp"
+#include "io/quat_order.hpp"
+
+namespace declash::io {
+
+// How /frames datasets are stored; a repaired file copies it from its input.
+struct FrameLayout {
+  std::int64_t chunk_frames = 1024;  // chunk length along N
+  int gzip_level = -1;               // -1: no compression; 0..9: deflate
+  bool shuffle = false;              // byte shuffle before deflate
+};
+
+class Hdf5Reader final : public engine::FrameSource {
+ public:
+  explicit Hdf5Reader(const std::string& path);
+  ~Hdf5Reader() override;
+  Hdf5Reader(const Hdf5Reader&) = delete;
+  Hdf5Reader& operator=(const Hdf5Reader&) = delete;
+
+  const engine::MotionHeader& header() const override;
+  std::int64_t chunk_frames() const override;
+  void read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) override;
+
+  const std::string& path() const;
+  QuatOrder quat_order() const;
+  const FrameLayout& layout() const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }  // for Hdf5Writer's copy of everything else
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace declash::io

@@ -1,0 +1,645 @@
+#include "io/hdf5_writer.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+
+#include "engine/assert.hpp"
+#include "io/hdf5_reader_impl.hpp"
+#include "io/hdf5_strings.hpp"
+
+namespace declash::io {
+
+namespace {
+
+using h5::Handle;
+constexpr ErrorKind kWrite = ErrorKind::write_failed;
+
+// per-frame statistics columns, in the order they are created and written
+enum StatColumn {
+  kEnergyBefore, kEnergyAfter, kSphereBefore, kCapsuleBefore, kSphereAfter, kCapsuleAfter,
+  kPenetrationBefore, kPenetrationAfter, kSteps, kStatus, kStatColumns
+};
+constexpr std::array<const char*, kStatColumns> kStatNames = {
+    "energy_before", "energy_after", "sphere_before", "capsule_before", "sphere_after",
+    "capsule_after", "penetration_before", "penetration_after", "steps", "status"};
+
+// the roots a derived file never copies from its input: it writes its own
+bool is_regenerated(const std::string& name) {
+  return name == "frames" || name == "stats" || name == "masks" || name == "provenance";
+}
+
+// names of every link in a group, in increasing name order (a callback that cannot throw)
+std::vector<std::string> link_names(hid_t group, const std::string& context) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* data) noexcept -> herr_t {
+    try {
+      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  };
+  h5::check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names), kWrite, context,
+            "cannot list the input's objects");
+  return names;
+}
+
+std::vector<std::string> attribute_names(hid_t object, const std::string& context) {
+  std::vector<std::string> names;
+  hsize_t index = 0;
+  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* data) noexcept -> herr_t {
+    try {
+      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  };
+  h5::check(H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names), kWrite, context,
+            "cannot list the input's attributes");
+  return names;
+}
+
+// copies every attribute of source onto target, values and types unchanged
+void copy_attributes(hid_t source, hid_t target, const std::string& context) {
+  for (const std::string& name : attribute_names(source, context)) {
+    const std::string where = context + " attribute " + name;
+    const Handle in = h5::check_handle(H5Aopen(source, name.c_str(), H5P_DEFAULT), kWrite, where, "cannot open");
+    const Handle type = h5::check_handle(H5Aget_type(in.get()), kWrite, where, "cannot read the type");
+    const Handle space = h5::check_handle(H5Aget_space(in.get()), kWrite, where, "cannot read the dataspace");
+    const Handle memory_type = h5::check_handle(H5Tget_native_type(type.get(), H5T_DIR_DEFAULT), kWrite, where,
+                                                "cannot map the type to memory");
+    const hssize_t points = H5Sget_simple_extent_npoints(space.get());
+    std::vector<unsigned char> buffer(H5Tget_size(memory_type.get()) * static_cast<std::size_t>(std::max<hssize_t>(points, 1)));
+    h5::check(H5Aread(in.get(), memory_type.get(), buffer.data()), kWrite, where, "cannot read");
+    const Handle out = h5::check_handle(
+        H5Acreate2(target, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), kWrite, where,
+        "cannot create");
+    const herr_t written = H5Awrite(out.get(), memory_type.get(), buffer.data());
+    // variable-length parts were allocated by H5Aread
+    H5Dvlen_reclaim(memory_type.get(), space.get(), H5P_DEFAULT, buffer.data());
+    h5::check(written, kWrite, where, "cannot write");
+  }
+}
+
+// copies one link of source_group into target_group: objects by H5Ocopy, soft and external links as links
+void copy_link(hid_t source_group, hid_t target_group, const std::string& name, const std::string& context) {
+  H5L_info_t info;
+  h5::check(H5Lget_info(source_group, name.c_str(), &info, H5P_DEFAULT), kWrite, context, "cannot inspect link");
+  if (info.type == H5L_TYPE_HARD) {
+    h5::check(H5Ocopy(source_group, name.c_str(), target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite,
+              context, "cannot copy");
+    return;
+  }
+  std::vector<char> value(info.u.val_size + 1, '\0');
+  h5::check(H5Lget_val(source_group, name.c_str(), value.data(), value.size(), H5P_DEFAULT), kWrite, context,
+            "cannot read link");
+  if (info.type == H5L_TYPE_SOFT) {
+    h5::check(H5Lcreate_soft(value.data(), target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite, context,
+              "cannot create soft link");
+  } else if (info.type == H5L_TYPE_EXTERNAL) {
+    const char* file = nullptr;
+    const char* object = nullptr;
+    unsigned flags = 0;
+    h5::check(H5Lunpack_elink_val(value.data(), value.size(), &flags, &file, &object), kWrite, context,
+              "cannot read external link");
+    h5::check(H5Lcreate_external(file, object, target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite,
+              context, "cannot create external link");
+  }
+}
+
+std::string hex16(std::uint64_t value) {
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(value));
+  return text;
+}
+
+// ISO-8601 UTC from SOURCE_DATE_EPOCH when it is a plain number (reproducible builds), else now
+std::string created_time() {
+  std::time_t seconds = std::time(nullptr);
+  if (const char* epoch = std::getenv("SOURCE_DATE_EPOCH"); epoch != nullptr && *epoch != '\0') {
+    char* end = nullptr;
+    errno = 0;
+    const long long value = std::strtoll(epoch, &end, 10);
+    if (errno == 0 && *end == '\0' && value >= 0) seconds = static_cast<std::time_t>(value);
+  }
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+}  // namespace
+
+struct Hdf5Writer::Impl {
+  std::string path;
+  std::string temp_path;
+  WriteOptions options;
+  engine::MotionHeader header;
+  QuatOrder quat_order = QuatOrder::xyzw;
+  FrameLayout layout;  // of /frames, and of the per-frame statistics
+  const Hdf5Reader::Impl* input = nullptr;
+
+  Handle file;
+  Handle gcpl;  // groups: no time stamps
+  Handle dcpl;  // small datasets: contiguous, no time stamps
+  Handle rotation;
+  Handle translation;
+  std::array<Handle, kStatColumns> stat_columns;
+  std::int64_t next_frame = 0;
+  bool finished = false;
+
+  // reused between writes: the frames in file order, and one statistics column
+  std::vector<float> rotation_buffer;
+  std::vector<float> float_column;
+  std::vector<std::int32_t> int_column;
+  std::vector<std::uint8_t> byte_column;
+
+  std::string where(const std::string& object) const { return path + ":" + object; }
+  bool writes_frames() const { return options.mode != WriteMode::stats_only; }
+  bool writes_stats() const { return options.mode != WriteMode::frames; }
+
+  void create_file();
+  Handle create_group(hid_t parent, const char* name, const std::string& object);
+  Handle frame_dcpl(int rank, const hsize_t* chunk) const;
+  Handle create_frames_dataset(hid_t group, const char* name, int rank, const hsize_t* dims, hid_t dcpl_id);
+  void write_array(hid_t parent, const char* name, hid_t file_type, hid_t memory_type,
+                   std::initializer_list<hsize_t> dims, const void* data, const std::string& object);
+  void write_scalar(hid_t object, const char* name, hid_t file_type, hid_t memory_type, const void* value,
+                    const std::string& context);
+  void write_new_layout();
+  void write_derived_layout();
+  void create_stat_columns();
+  void write_rows(hid_t dataset, hid_t memory_type, std::int64_t begin, std::int64_t count, hsize_t row_a,
+                  hsize_t row_b, int rank, const void* data, const std::string& object);
+  void write_statistics(const engine::RunSummary& summary);
+  void write_provenance(const engine::RunSummary* summary);
+  void close_all();
+};
+
+void Hdf5Writer::Impl::create_file() {
+  temp_path = path + ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
+  gcpl = h5::check_handle(H5Pcreate(H5P_GROUP_CREATE), ErrorKind::cannot_create, path, "cannot create a plist");
+  h5::check(H5Pset_obj_track_times(gcpl.get(), 0), ErrorKind::cannot_create, path, "cannot disable time stamps");
+  dcpl = h5::check_handle(H5Pcreate(H5P_DATASET_CREATE), ErrorKind::cannot_create, path, "cannot create a plist");
+  h5::check(H5Pset_obj_track_times(dcpl.get(), 0), ErrorKind::cannot_create, path, "cannot disable time stamps");
+  const Handle fcpl = h5::check_handle(H5Pcreate(H5P_FILE_CREATE), ErrorKind::cannot_create, path, "cannot create a plist");
+  h5::check(H5Pset_obj_track_times(fcpl.get(), 0), ErrorKind::cannot_create, path, "cannot disable time stamps");
+  // semi close degree: closing the file with an object still open is an error, never a silent deferral
+  const Handle fapl = h5::check_handle(H5Pcreate(H5P_FILE_ACCESS), ErrorKind::cannot_create, path, "cannot create a plist");
+  h5::check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), ErrorKind::cannot_create, path, "cannot set close degree");
+  file = h5::check_handle(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), ErrorKind::cannot_create,
+                          path, ("cannot create " + temp_path).c_str());
+}
+
+Handle Hdf5Writer::Impl::create_group(hid_t parent, const char* name, const std::string& object) {
+  return h5::check_handle(H5Gcreate2(parent, name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), kWrite, where(object),
+                          "cannot create the group");
+}
+
+Handle Hdf5Writer::Impl::frame_dcpl(int rank, const hsize_t* chunk) const {
+  Handle plist = h5::check_handle(H5Pcopy(dcpl.get()), kWrite, path, "cannot copy a plist");
+  h5::check(H5Pset_chunk(plist.get(), rank, chunk), kWrite, path, "cannot set the chunk shape");
+  if (layout.gzip_level >= 0) {
+    h5::check(H5Pset_shuffle(plist.get()), kWrite, path, "cannot set shuffle");
+    h5::check(H5Pset_deflate(plist.get(), static_cast<unsigned>(layout.gzip_level)), kWrite, path, "cannot set gzip");
+  }
+  return plist;
+}
+
+Handle Hdf5Writer::Impl::create_frames_dataset(hid_t group, const char* name, int rank, const hsize_t* dims,
+                                               hid_t dcpl_id) {
+  // unlimited along N: a chunk may then be longer than the dataset (tiny files, N = 0)
+  hsize_t max_dims[3] = {H5S_UNLIMITED, dims[1], rank > 2 ? dims[2] : 0};
+  const Handle space = h5::check_handle(H5Screate_simple(rank, dims, max_dims), kWrite, path, "cannot create a dataspace");
+  return h5::check_handle(H5Dcreate2(group, name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, dcpl_id, H5P_DEFAULT),
+                          kWrite, where(std::string("/frames/") + name), "cannot create the dataset");
+}
+
+void Hdf5Writer::Impl::write_array(hid_t parent, const char* name, hid_t file_type, hid_t memory_type,
+                                   std::initializer_list<hsize_t> dims, const void* data, const std::string& object) {
+  const Handle space = h5::check_handle(H5Screate_simple(static_cast<int>(dims.size()), dims.begin(), nullptr), kWrite,
+                                        where(object), "cannot create a dataspace");
+  const Handle dataset = h5::check_handle(
+      H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), kWrite, where(object),
+      "cannot create the dataset");
+  hsize_t points = 1;
+  for (hsize_t d : dims) points *= d;
+  if (points == 0) return;
+  h5::check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), kWrite, where(object),
+            "cannot write");
+}
+
+void Hdf5Writer::Impl::write_scalar(hid_t object, const char* name, hid_t file_type, hid_t memory_type,
+                                    const void* value, const std::string& context) {
+  const Handle space = h5::check_handle(H5Screate(H5S_SCALAR), kWrite, context, "cannot create a dataspace");
+  const Handle attribute = h5::check_handle(H5Acreate2(object, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                                            kWrite, context + " attribute " + name, "cannot create");
+  h5::check(H5Awrite(attribute.get(), memory_type, value), kWrite, context + " attribute " + name, "cannot write");
+}
+
+// skeleton, clips and empty frame datasets of a file made from a header
+void Hdf5Writer::Impl::write_new_layout() {
+  const hid_t root = file.get();
+  h5::write_string_attribute(root, "format", "declash.motion", kWrite, where("/"));
+  const std::int64_t version = 1;
+  write_scalar(root, "format_version", H5T_STD_I64LE, H5T_NATIVE_INT64, &version, where("/"));
+  h5::write_string_attribute(root, "quat_order", quat_order_name(quat_order), kWrite, where("/"));
+
+  const engine::SkeletonSpec& skel = header.skeleton;
+  const auto joints = static_cast<hsize_t>(header.num_joints());
+  {
+    const Handle group = create_group(root, "skeleton", "/skeleton");
+    h5::write_string_dataset(group.get(), "node_names", skel.joint_name, dcpl.get(), kWrite, where("/skeleton/node_names"));
+    write_array(group.get(), "parent_indices", H5T_STD_I32LE, H5T_NATIVE_INT32, {joints}, skel.joint_parent.data(),
+                "/skeleton/parent_indices");
+    write_array(group.get(), "local_translation", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints, 3},
+                skel.joint_offset.data(), "/skeleton/local_translation");
+    if (!skel.joint_radius.empty())
+      write_array(group.get(), "sphere_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, skel.joint_radius.data(),
+                  "/skeleton/sphere_radius");
+  }
+  {
+    const std::size_t clips = header.clips.size();
+    std::vector<std::string> names(clips);
+    std::vector<std::int64_t> start(clips), length(clips);
+    std::vector<float> fps(clips);
+    for (std::size_t k = 0; k < clips; ++k) {
+      names[k] = header.clips[k].name;
+      start[k] = header.clips[k].start;
+      length[k] = header.clips[k].length;
+      fps[k] = header.clips[k].fps;
+    }
+    const Handle group = create_group(root, "clips", "/clips");
+    h5::write_string_dataset(group.get(), "name", names, dcpl.get(), kWrite, where("/clips/name"));
+    write_array(group.get(), "start", H5T_STD_I64LE, H5T_NATIVE_INT64, {clips}, start.data(), "/clips/start");
+    write_array(group.get(), "length", H5T_STD_I64LE, H5T_NATIVE_INT64, {clips}, length.data(), "/clips/length");
+    write_array(group.get(), "fps", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {clips}, fps.data(), "/clips/fps");
+    if (!header.clip_joint_offset.empty()) {
+      DECLASH_ASSERT(header.clip_joint_offset.size() == clips * joints * 3);
+      write_array(group.get(), "local_translation", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {clips, joints, 3},
+                  header.clip_joint_offset.data(), "/clips/local_translation");
+    }
+  }
+  if (writes_frames()) {
+    const Handle group = create_group(root, "frames", "/frames");
+    const auto frames = static_cast<hsize_t>(header.num_frames);
+    const auto chunk = static_cast<hsize_t>(layout.chunk_frames);
+    const hsize_t rotation_dims[3] = {frames, joints, 4}, rotation_chunk[3] = {chunk, joints, 4};
+    const hsize_t translation_dims[2] = {frames, 3}, translation_chunk[2] = {chunk, 3};
+    rotation = create_frames_dataset(group.get(), "local_rotation", 3, rotation_dims, frame_dcpl(3, rotation_chunk).get());
+    translation = create_frames_dataset(group.get(), "root_translation", 2, translation_dims,
+                                        frame_dcpl(2, translation_chunk).get());
+  }
+}
+
+// everything of the input but the regenerated roots, then /frames with the input's storage settings
+void Hdf5Writer::Impl::write_derived_layout() {
+  const hid_t source = input->file.get();
+  copy_attributes(source, file.get(), where("/"));
+  for (const std::string& name : link_names(source, where("/")))
+    if (!is_regenerated(name)) copy_link(source, file.get(), name, where("/" + name));
+  if (!writes_frames()) return;
+
+  const Handle source_frames = h5::check_handle(H5Gopen2(source, "frames", H5P_DEFAULT), kWrite, where("/frames"),
+                                                "cannot open the input's group");
+  const Handle group = create_group(file.get(), "frames", "/frames");
+  copy_attributes(source_frames.get(), group.get(), where("/frames"));
+  // the frame datasets: the input's dataspace, chunking and filters, stored as float32
+  auto recreate = [&](hid_t in, const char* name) {
+    const std::string object = std::string("/frames/") + name;
+    const Handle space = h5::check_handle(H5Dget_space(in), kWrite, where(object), "cannot read the input's dataspace");
+    const Handle plist = h5::check_handle(H5Dget_create_plist(in), kWrite, where(object), "cannot read the input's plist");
+    h5::check(H5Pset_obj_track_times(plist.get(), 0), kWrite, where(object), "cannot disable time stamps");
+    Handle out = h5::check_handle(
+        H5Dcreate2(group.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite,
+        where(object), "cannot create the dataset");
+    copy_attributes(in, out.get(), where(object));
+    return out;
+  };
+  rotation = recreate(input->rotation.get(), "local_rotation");
+  translation = recreate(input->translation.get(), "root_translation");
+  // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
+  for (const std::string& name : link_names(source_frames.get(), where("/frames")))
+    if (name != "local_rotation" && name != "root_translation")
+      copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
+}
+
+void Hdf5Writer::Impl::create_stat_columns() {
+  const Handle stats = create_group(file.get(), "stats", "/stats");
+  const Handle group = create_group(stats.get(), "frames", "/stats/frames");
+  const hsize_t frames = static_cast<hsize_t>(header.num_frames);
+  const hsize_t chunk = static_cast<hsize_t>(layout.chunk_frames);
+  const hsize_t max_dims = H5S_UNLIMITED;
+  const Handle space = h5::check_handle(H5Screate_simple(1, &frames, &max_dims), kWrite, path, "cannot create a dataspace");
+  const Handle plist = frame_dcpl(1, &chunk);
+  for (int c = 0; c < kStatColumns; ++c) {
+    const hid_t type = c == kSteps ? H5T_STD_I32LE : c == kStatus ? H5T_STD_U8LE : H5T_IEEE_F32LE;
+    const std::string object = std::string("/stats/frames/") + kStatNames[c];
+    stat_columns[c] = h5::check_handle(
+        H5Dcreate2(group.get(), kStatNames[c], type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite,
+        where(object), "cannot create the dataset");
+  }
+  std::vector<std::string> names;
+  for (int s = 0; s < engine::kFrameStatusCount; ++s) names.emplace_back(engine::status_name(static_cast<engine::FrameStatus>(s)));
+  h5::write_string_array_attribute(stat_columns[kStatus].get(), "names", names, kWrite, where("/stats/frames/status"));
+  const char* units[] = {"m^2", "m^2", "m^2", "m^2", "m^2", "m^2", "m", "m"};
+  for (int c = 0; c <= kPenetrationAfter; ++c)
+    h5::write_string_attribute(stat_columns[c].get(), "units", units[c], kWrite, where(std::string("/stats/frames/") + kStatNames[c]));
+}
+
+void Hdf5Writer::Impl::write_rows(hid_t dataset, hid_t memory_type, std::int64_t begin, std::int64_t count,
+                                  hsize_t row_a, hsize_t row_b, int rank, const void* data, const std::string& object) {
+  const hsize_t start[3] = {static_cast<hsize_t>(begin), 0, 0};
+  const hsize_t extent[3] = {static_cast<hsize_t>(count), row_a, row_b};
+  const Handle file_space = h5::check_handle(H5Dget_space(dataset), kWrite, where(object), "cannot read the dataspace");
+  h5::check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr), kWrite,
+            where(object), "cannot select frames");
+  const Handle memory_space = h5::check_handle(H5Screate_simple(rank, extent, nullptr), kWrite, where(object),
+                                               "cannot create a dataspace");
+  h5::check(H5Dwrite(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data), kWrite,
+            where(object),
+            ("cannot write frames [" + std::to_string(begin) + ", " + std::to_string(begin + count) + ")").c_str());
+}
+
+// /stats/clips, /stats/pairs and /masks from the run's summary
+void Hdf5Writer::Impl::write_statistics(const engine::RunSummary& summary) {
+  const std::size_t clips = header.clips.size();
+  DECLASH_ASSERT(summary.clips.size() == clips);
+  const Handle stats = h5::check_handle(H5Gopen2(file.get(), "stats", H5P_DEFAULT), kWrite, where("/stats"), "cannot open");
+  {
+    const Handle group = create_group(stats.get(), "clips", "/stats/clips");
+    std::vector<std::int64_t> ints(clips);
+    auto write_ints = [&](const char* name, auto field) {
+      for (std::size_t k = 0; k < clips; ++k) ints[k] = field(summary.clips[k]);
+      write_array(group.get(), name, H5T_STD_I64LE, H5T_NATIVE_INT64, {clips}, ints.data(),
+                  std::string("/stats/clips/") + name);
+    };
+    write_ints("frames", [](const engine::ClipSummary& c) { return c.frames; });
+    write_ints("colliding_before", [](const engine::ClipSummary& c) { return c.colliding_before; });
+    write_ints("colliding_after", [](const engine::ClipSummary& c) { return c.colliding_after; });
+    for (int s = 0; s < engine::kFrameStatusCount; ++s)
+      write_ints(engine::status_name(static_cast<engine::FrameStatus>(s)),
+                 [s](const engine::ClipSummary& c) { return c.status_count[static_cast<std::size_t>(s)]; });
+    std::vector<double> doubles(clips);
+    for (std::size_t k = 0; k < clips; ++k) doubles[k] = summary.clips[k].energy_before;
+    write_array(group.get(), "energy_before", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {clips}, doubles.data(),
+                "/stats/clips/energy_before");
+    for (std::size_t k = 0; k < clips; ++k) doubles[k] = summary.clips[k].energy_after;
+    write_array(group.get(), "energy_after", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {clips}, doubles.data(),
+                "/stats/clips/energy_after");
+    std::vector<float> floats(clips);
+    for (std::size_t k = 0; k < clips; ++k) floats[k] = summary.clips[k].max_penetration_before;
+    write_array(group.get(), "max_penetration_before", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {clips}, floats.data(),
+                "/stats/clips/max_penetration_before");
+    for (std::size_t k = 0; k < clips; ++k) floats[k] = summary.clips[k].max_penetration_after;
+    write_array(group.get(), "max_penetration_after", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {clips}, floats.data(),
+                "/stats/clips/max_penetration_after");
+  }
+  {
+    const std::size_t pairs = summary.pairs.size();
+    const Handle group = create_group(stats.get(), "pairs", "/stats/pairs");
+    std::vector<std::string> names(pairs), kinds(pairs);
+    std::vector<std::int32_t> a(pairs), b(pairs);
+    std::vector<std::int64_t> before(pairs), after(pairs);
+    for (std::size_t p = 0; p < pairs; ++p) {
+      const engine::PairSummary& pair = summary.pairs[p];
+      names[p] = pair.name;
+      kinds[p] = pair.capsule ? "capsule" : "sphere";
+      a[p] = pair.a;
+      b[p] = pair.b;
+      before[p] = pair.frames_before;
+      after[p] = pair.frames_after;
+    }
+    h5::write_string_dataset(group.get(), "name", names, dcpl.get(), kWrite, where("/stats/pairs/name"));
+    h5::write_string_dataset(group.get(), "kind", kinds, dcpl.get(), kWrite, where("/stats/pairs/kind"));
+    write_array(group.get(), "a", H5T_STD_I32LE, H5T_NATIVE_INT32, {pairs}, a.data(), "/stats/pairs/a");
+    write_array(group.get(), "b", H5T_STD_I32LE, H5T_NATIVE_INT32, {pairs}, b.data(), "/stats/pairs/b");
+    write_array(group.get(), "frames_before", H5T_STD_I64LE, H5T_NATIVE_INT64, {pairs}, before.data(),
+                "/stats/pairs/frames_before");
+    write_array(group.get(), "frames_after", H5T_STD_I64LE, H5T_NATIVE_INT64, {pairs}, after.data(),
+                "/stats/pairs/frames_after");
+    h5::write_string_dataset(group.get(), "rest_excluded", summary.rest_excluded_pairs, dcpl.get(), kWrite,
+                             where("/stats/pairs/rest_excluded"));
+    write_scalar(group.get(), "broadphase_tested", H5T_STD_I64LE, H5T_NATIVE_INT64, &summary.broadphase.tested,
+                 where("/stats/pairs"));
+    write_scalar(group.get(), "broadphase_culled", H5T_STD_I64LE, H5T_NATIVE_INT64, &summary.broadphase.culled,
+                 where("/stats/pairs"));
+  }
+  {
+    // disjoint lists: unresolved if any frame is reduced, unchanged or invalid; else clean if nothing collided
+    std::vector<std::string> clean, repaired, unresolved;
+    for (std::size_t k = 0; k < clips; ++k) {
+      const auto& count = summary.clips[k].status_count;
+      const auto n = [&](engine::FrameStatus s) { return count[static_cast<std::size_t>(s)]; };
+      const bool stuck = n(engine::FrameStatus::reduced) + n(engine::FrameStatus::unchanged) +
+                             n(engine::FrameStatus::invalid) > 0;
+      const std::string& name = header.clips[k].name;
+      if (stuck) unresolved.push_back(name);
+      else if (summary.clips[k].colliding_before == 0) clean.push_back(name);
+      else repaired.push_back(name);
+    }
+    const Handle group = create_group(file.get(), "masks", "/masks");
+    h5::write_string_dataset(group.get(), "clean", clean, dcpl.get(), kWrite, where("/masks/clean"));
+    h5::write_string_dataset(group.get(), "repaired", repaired, dcpl.get(), kWrite, where("/masks/repaired"));
+    h5::write_string_dataset(group.get(), "unresolved", unresolved, dcpl.get(), kWrite, where("/masks/unresolved"));
+  }
+}
+
+// /provenance attributes; summary is null in frames mode (command and engine version only)
+void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
+  const Handle group = create_group(file.get(), "provenance", "/provenance");
+  const hid_t g = group.get();
+  const std::string context = where("/provenance");
+  h5::write_string_attribute(g, "engine_version", DECLASH_VERSION, kWrite, context);
+  h5::write_string_attribute(g, "command", options.command, kWrite, context);
+  if (summary == nullptr) return;
+  h5::write_string_attribute(g, "engine_commit", DECLASH_GIT_COMMIT, kWrite, context);
+  const engine::Params& p = summary->params;
+  h5::write_string_attribute(g, "method", engine::method_name(p.method), kWrite, context);
+  const std::uint8_t repaired = summary->repaired ? 1 : 0;
+  write_scalar(g, "repaired", H5T_STD_U8LE, H5T_NATIVE_UINT8, &repaired, context);
+  auto real = [&](const char* name, const float& value) {
+    write_scalar(g, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, &value, context);
+  };
+  auto integer = [&](const char* name, const int& value) {
+    const std::int32_t v = value;
+    write_scalar(g, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &v, context);
+  };
+  auto flag = [&](const char* name, bool value) {
+    const std::uint8_t v = value ? 1 : 0;
+    write_scalar(g, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, &v, context);
+  };
+  // every engine::Params field, by its name
+  real("rho", p.rho);
+  real("lambda", p.lambda);
+  integer("exclude_depth", p.exclude_depth);
+  real("step_size", p.step_size);
+  integer("steps", p.steps);
+  real("tolerance", p.tolerance);
+  flag("exclude_rest_overlaps", p.exclude_rest_overlaps);
+  real("quat_norm_tolerance", p.quat_norm_tolerance);
+  flag("renormalize", p.renormalize);
+  real("margin", p.margin);
+  real("prior_weight", p.prior_weight);
+  integer("falloff_frames", p.falloff_frames);
+  const std::string input_file =
+      options.input_name.empty() && input != nullptr ? input->path : options.input_name;
+  h5::write_string_attribute(g, "input_file", std::filesystem::path(input_file).filename().string(), kWrite, context);
+  h5::write_string_attribute(g, "input_checksum", hex16(summary->input_checksum), kWrite, context);
+  h5::write_string_attribute(g, "created", created_time(), kWrite, context);
+}
+
+void Hdf5Writer::Impl::close_all() {
+  for (Handle& column : stat_columns) column.reset();
+  rotation.reset();
+  translation.reset();
+  dcpl.reset();
+  gcpl.reset();
+  file.reset();
+}
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& header, const WriteOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  impl.path = path;
+  impl.options = options;
+  impl.header = header;
+  impl.quat_order = options.quat_order;
+  impl.layout = options.layout;
+  DECLASH_ASSERT(impl.layout.chunk_frames > 0 && impl.layout.gzip_level <= 9);
+  impl.create_file();
+  impl.write_new_layout();
+  if (impl.writes_stats()) impl.create_stat_columns();
+}
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const WriteOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  impl.path = path;
+  impl.options = options;
+  impl.input = &input.impl();
+  impl.header = input.header();
+  impl.quat_order = input.quat_order();
+  impl.layout = input.layout();
+  impl.create_file();
+  impl.write_derived_layout();
+  if (impl.writes_stats()) impl.create_stat_columns();
+}
+
+Hdf5Writer::~Hdf5Writer() {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  if (impl.finished) return;
+  // a failed run: drop the half-written temporary so nothing partial survives
+  impl.close_all();
+  (void)h5::error_stack();
+  if (!impl.temp_path.empty()) std::remove(impl.temp_path.c_str());
+}
+
+void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  DECLASH_ASSERT(!impl.finished && block.begin == impl.next_frame);
+  DECLASH_ASSERT(block.count >= 0 && block.begin <= impl.header.num_frames - block.count);
+  const std::int64_t count = block.count;
+  const int joints = impl.header.num_joints();
+  if (count == 0) return;
+
+  if (impl.writes_frames()) {
+    const std::size_t quats = static_cast<std::size_t>(count) * static_cast<std::size_t>(joints);
+    DECLASH_ASSERT(block.local_rotation.size() >= 4 * quats && block.root_translation.size() >= 3 * static_cast<std::size_t>(count));
+    const float* rotation = block.local_rotation.data();
+    // the engine's (w, x, y, z) back to the file's order
+    if (impl.quat_order == QuatOrder::xyzw) {
+      impl.rotation_buffer.resize(4 * quats);
+      float* out = impl.rotation_buffer.data();
+      for (std::size_t i = 0; i < quats; ++i) {
+        out[4 * i + 0] = rotation[4 * i + 1];
+        out[4 * i + 1] = rotation[4 * i + 2];
+        out[4 * i + 2] = rotation[4 * i + 3];
+        out[4 * i + 3] = rotation[4 * i + 0];
+      }
+      rotation = out;
+    }
+    impl.write_rows(impl.rotation.get(), H5T_NATIVE_FLOAT, block.begin, count, static_cast<hsize_t>(joints), 4, 3,
+                    rotation, "/frames/local_rotation");
+    impl.write_rows(impl.translation.get(), H5T_NATIVE_FLOAT, block.begin, count, 3, 1, 2,
+                    block.root_translation.data(), "/frames/root_translation");
+  }
+
+  if (impl.writes_stats()) {
+    DECLASH_ASSERT(static_cast<std::int64_t>(stats.size()) == count);
+    const auto n = static_cast<std::size_t>(count);
+    impl.float_column.resize(n);
+    for (int c = 0; c < kStatColumns; ++c) {
+      const std::string object = std::string("/stats/frames/") + kStatNames[c];
+      const void* data = impl.float_column.data();
+      hid_t memory_type = H5T_NATIVE_FLOAT;
+      if (c == kSteps) {
+        impl.int_column.resize(n);
+        for (std::size_t f = 0; f < n; ++f) impl.int_column[f] = stats[f].steps;
+        data = impl.int_column.data();
+        memory_type = H5T_NATIVE_INT32;
+      } else if (c == kStatus) {
+        impl.byte_column.resize(n);
+        for (std::size_t f = 0; f < n; ++f) impl.byte_column[f] = static_cast<std::uint8_t>(stats[f].status);
+        data = impl.byte_column.data();
+        memory_type = H5T_NATIVE_UINT8;
+      } else {
+        for (std::size_t f = 0; f < n; ++f) {
+          const engine::FrameStats& s = stats[f];
+          switch (c) {
+            case kEnergyBefore: impl.float_column[f] = s.before.total; break;
+            case kEnergyAfter: impl.float_column[f] = s.after.total; break;
+            case kSphereBefore: impl.float_column[f] = s.before.sphere; break;
+            case kCapsuleBefore: impl.float_column[f] = s.before.capsule; break;
+            case kSphereAfter: impl.float_column[f] = s.after.sphere; break;
+            case kCapsuleAfter: impl.float_column[f] = s.after.capsule; break;
+            case kPenetrationBefore: impl.float_column[f] = s.before.penetration; break;
+            default: impl.float_column[f] = s.after.penetration; break;
+          }
+        }
+      }
+      impl.write_rows(impl.stat_columns[c].get(), memory_type, block.begin, count, 1, 1, 1, data, object);
+    }
+  }
+  impl.next_frame += count;
+}
+
+void Hdf5Writer::finish(const engine::RunSummary& summary) {
+  const h5::ErrorPrinterGuard quiet;
+  Impl& impl = *impl_;
+  DECLASH_ASSERT(!impl.finished && impl.next_frame == impl.header.num_frames);
+  if (impl.writes_stats()) {
+    impl.write_statistics(summary);
+    impl.write_provenance(&summary);
+  } else {
+    impl.write_provenance(nullptr);
+  }
+
+  // close everything; the file's final flush is where a full disk or a size limit shows up
+  for (Handle& column : impl.stat_columns) column.reset();
+  impl.rotation.reset();
+  impl.translation.reset();
+  impl.dcpl.reset();
+  impl.gcpl.reset();
+  if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);
+  if (std::rename(impl.temp_path.c_str(), impl.path.c_str()) != 0)
+    throw Error(kWrite, impl.path + ": cannot rename " + impl.temp_path + " into place: " + std::strerror(errno));
+  impl.finished = true;
+}
+
+}  // namespace declash::io

@@ -1,0 +1,51 @@
+#pragma once
+// Writes a declash.motion v1 file as a FrameSink. Output goes to "<path>.tmp-<pid>" and is renamed to
+// <path> only in finish(); a writer destroyed before finish() removes its temporary file, so a failed
+// or killed run never leaves a file under the final name. Object time tracking is off and every write
+// happens in the same order for the same input, so identical content gives identical bytes.
+
+#include <memory>
+#include <string>
+
+#include "engine/pipeline/frame_io.hpp"
+#include "engine/pipeline/run_summary.hpp"
+#include "io/hdf5_reader.hpp"
+#include "io/quat_order.hpp"
+
+namespace declash::io {
+
+enum class WriteMode {
+  frames,      // skeleton, clips, frames: what generate and import write
+  repaired,    // frames + /stats/frames, /stats/clips, /stats/pairs, /masks, /provenance
+  stats_only,  // skeleton, clips and the statistics, no frames: check --frames-out
+};
+
+struct WriteOptions {
+  WriteMode mode = WriteMode::frames;
+  QuatOrder quat_order = QuatOrder::xyzw;
+  FrameLayout layout;
+  std::string command;     // "generate", "import", "check", "repair": recorded in /provenance
+  std::string input_name;  // input file name recorded in /provenance (empty for generate)
+};
+
+class Hdf5Writer final : public engine::FrameSink {
+ public:
+  // A new file from a header (generate, import bvh).
+  Hdf5Writer(const std::string& path, const engine::MotionHeader& header, const WriteOptions& options);
+  // A file derived from an input: every object and attribute of the input except /frames, /stats,
+  // /masks and /provenance is copied as it is; /frames keeps the input's quaternion order, chunking and
+  // filters (options.quat_order and options.layout are ignored).
+  Hdf5Writer(const std::string& path, const Hdf5Reader& input, const WriteOptions& options);
+  ~Hdf5Writer() override;
+  Hdf5Writer(const Hdf5Writer&) = delete;
+  Hdf5Writer& operator=(const Hdf5Writer&) = delete;
+
+  void write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) override;
+  void finish(const engine::RunSummary& summary) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace declash::io

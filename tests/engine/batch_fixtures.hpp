@@ -1,0 +1,98 @@
+#pragma once
+// Helpers shared by the batched-engine tests: a harness that runs one ISA's kernels on one batch, lane
+// accessors for the [joint][component][lane] columns, and seeded mixed corpora of frames (clean,
+// grazing, deeply colliding) built from tests/reference/test_bodies.hpp.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "engine/batch_state.hpp"
+#include "tests/reference/test_bodies.hpp"
+
+namespace declash::fixtures {
+
+// Runs the kernels of one ISA on a single batch of a skeleton.
+struct KernelHarness {
+  KernelHarness(const engine::Skeleton& skel, const engine::Params& params, int frames,
+                const engine::BatchKernels& k = engine::batch_kernels_baseline(), bool broadphase = true)
+      : models(skel.num_joints), states(skel.num_joints, frames), kernels(k),
+        model(models.bind(skel, params, broadphase)) {}
+
+  engine::BatchState& state() { return states.state(); }
+  std::size_t lanes() { return static_cast<std::size_t>(state().lanes); }
+  void gather(const std::vector<float>& rotations, int count) {
+    kernels.gather(model, state(), rotations.data(), nullptr, count);
+  }
+  void fk() { kernels.forward_kinematics(model, state()); }
+  void energy(std::int64_t* pair_hits = nullptr) {
+    kernels.cull_capsule_pairs(model, state(), state().valid, false);
+    kernels.energy(model, state(), pair_hits);
+  }
+  void energy_gradient() {
+    kernels.cull_capsule_pairs(model, state(), state().valid, false);
+    kernels.energy_gradient(model, state());
+  }
+  float position(int joint, int c, std::size_t f) {
+    return state().world_position[(static_cast<std::size_t>(joint) * 3 + static_cast<std::size_t>(c)) * lanes() + f];
+  }
+  float quat(int joint, int c, std::size_t f) {
+    return state().local_q[(static_cast<std::size_t>(joint) * 4 + static_cast<std::size_t>(c)) * lanes() + f];
+  }
+  float gradient(int joint, int c, std::size_t f) {
+    return state().gradient[(static_cast<std::size_t>(joint) * 4 + static_cast<std::size_t>(c)) * lanes() + f];
+  }
+
+  engine::BatchModelStore models;
+  engine::BatchStateStore states;
+  const engine::BatchKernels& kernels;
+  const engine::BatchModel& model;
+};
+
+// n frames: a quarter plausible (mostly clean), half forced into collision (shallow to deep), a quarter
+// uniformly random (heavy collision), interleaved.
+inline std::vector<std::vector<Quat<float>>> mixed_frames(const engine::Skeleton& skel, const engine::Params& params,
+                                                          std::mt19937& rng, int n) {
+  std::vector<std::vector<Quat<float>>> frames;
+  for (int f = 0; f < n; ++f) {
+    switch (f % 4) {
+      case 0: frames.push_back(plausible_pose<float>(skel.num_joints, rng, 0.3)); break;
+      case 1: frames.push_back(colliding_pose<float>(skel, params, rng, 0.35, 1)); break;
+      case 2: frames.push_back(colliding_pose<float>(skel, params, rng, 0.35, 4)); break;
+      default: frames.push_back(random_pose<float>(skel.num_joints, rng)); break;
+    }
+  }
+  return frames;
+}
+
+// Bytes of a trivially copyable range, for bit-for-bit comparisons.
+template <class T>
+std::vector<unsigned char> bytes_of(const std::vector<T>& v) {
+  std::vector<unsigned char> out(v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
+  return out;
+}
+
+// Every field of every FrameStats, serialised (the struct has padding bytes, which memcmp would read).
+inline std::vector<unsigned char> stats_bytes(const std::vector<engine::FrameStats>& stats) {
+  std::vector<unsigned char> out;
+  auto put = [&out](const void* p, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    out.insert(out.end(), b, b + size);
+  };
+  for (const engine::FrameStats& s : stats) {
+    for (const engine::EnergyParts* e : {&s.before, &s.after}) {
+      put(&e->sphere, 4);
+      put(&e->capsule, 4);
+      put(&e->total, 4);
+      put(&e->penetration, 4);
+    }
+    put(&s.steps, 4);
+    put(&s.status, 1);
+  }
+  return out;
+}
+
+}  // namespace declash::fixtures
