@@ -76,7 +76,7 @@ void run(CheckRepairOptions& o, bool repair) {
 }
 
 void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
-  cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required();
   cmd->add_option("--json", o.json, "Also write the JSON summary here");
   add_engine_options(*cmd, o.run, repair);
   add_logging_options(*cmd, o.run);

@@ -105,7 +105,7 @@ void add_export_command(CLI::App& app) {
   CLI::App* exp = app.add_subcommand("export", "Export clips of an HDF5 dataset to other formats");
   exp->require_subcommand(1);
   CLI::App* cmd = exp->add_subcommand("bvh", "Clips as BVH files (one named clip, or all into a folder)");
-  cmd->add_option("input", o->input, "Motion dataset (declash.motion HDF5)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("input", o->input, "Motion dataset (declash.motion HDF5)")->required();
   cmd->add_option("-o,--output", o->output, "Output folder, or a .bvh file with --clip")->required();
   cmd->add_option("--clip", o->clip, "Only this clip (by name)");
   cmd->add_option("--unit", o->unit, "Length unit to write: cm, m, mm, in or meters per unit")->capture_default_str();

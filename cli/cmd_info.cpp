@@ -44,7 +44,7 @@ void print_info(const std::string& path) {
 void add_info_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("info", "Show what a motion dataset holds (validating its layout)");
-  cmd->add_option("input", *path, "Motion dataset (declash.motion HDF5)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("input", *path, "Motion dataset (declash.motion HDF5)")->required();
   cmd->callback([path] { print_info(*path); });
 }
 

@@ -12,7 +12,7 @@ struct RunOptions {
   engine::Params params;
   std::string method = "seed";
   int threads = 0;            // 0: all cores
-  int batch_frames = 256;
+  int batch_frames = 64;
   std::int64_t shard_frames = 8192;
   bool quiet = false;
   std::string log_level = "info";

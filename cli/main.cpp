@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add_info_command(app);
   add_check_command(app);
   add_repair_command(app);
+  add_compare_command(app);
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,7 @@
 #include "engine/assert.hpp"
 #include "engine/batch_state.hpp"
 #include "engine/scalar_reference.hpp"
+#include "engine/temporal_falloff.hpp"
 
 namespace declash::engine {
 namespace {
@@ -24,6 +25,18 @@ const BatchKernels& select_kernels(Isa isa) {
     return batch_kernels_avx2();
   }
   return batch_kernels_baseline();
+}
+
+// largest change of any joint's rotation between an AoS frame and lane `lane` of local_q
+float lane_rotation_change(const BatchState& state, int joints, const float* frame, int lane) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  float largest = 0.0f;
+  for (int j = 0; j < joints; ++j) {
+    const float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n + static_cast<std::size_t>(lane);
+    const float q[4] = {column[0], column[n], column[2 * n], column[3 * n]};
+    largest = std::max(largest, largest_rotation_change(frame + 4 * j, q, 1));
+  }
+  return largest;
 }
 
 EnergyParts lane_parts(const BatchState& state, int lane) {
@@ -57,9 +70,11 @@ struct BatchEngine::State {
         kernels(select_kernels(isa)),
         batch_frames(frames),
         model(max_joints),
+        inflated(max_joints),
         detect(max_joints, frames),
         fix(max_joints, frames),
-        queue(static_cast<std::size_t>(frames)) {}
+        queue(static_cast<std::size_t>(frames)),
+        check_queue(static_cast<std::size_t>(frames)) {}
 
   // fk, broadphase over the valid lanes (counted), energies
   void detect_batch(const BatchModel& m, std::int64_t* pair_hits) {
@@ -69,21 +84,82 @@ struct BatchEngine::State {
     kernels.energy(m, s, pair_hits);
   }
 
-  // repairs the queued colliding frames in place and completes their stats
-  void flush(const BatchModel& m, float* rotations, std::span<FrameStats> stats, std::int64_t* pair_hits_after) {
+  // repairs the queued frames in place and completes their stats. reference (nullable): the frames
+  // before any change, for rotation_change (else the frames as queued). A polished frame was clean
+  // before the temporal falloff moved it: it keeps its `smoothed` status.
+  void flush(const BatchModel& m, float* rotations, const float* reference, std::span<FrameStats> stats,
+             std::int64_t* pair_hits_after, bool polish) {
     if (queued == 0) return;
     BatchState& s = fix.state();
+    const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
     kernels.gather(m, s, rotations, queue.data(), queued);
     kernels.repair(m, s, params.method, pair_hits_after);
-    kernels.scatter(m, s, rotations, queue.data(), queued);
     for (int l = 0; l < queued; ++l) {
       DECLASH_ASSERT(s.valid[l]);
-      FrameStats& out = stats[static_cast<std::size_t>(queue[static_cast<std::size_t>(l)])];
+      const std::size_t frame = static_cast<std::size_t>(queue[static_cast<std::size_t>(l)]);
+      FrameStats& out = stats[frame];
       out.after = lane_parts(s, l);
-      out.steps = s.steps[l];
-      out.status = scalar::classify(out.before, out.after, params.tolerance);
+      out.steps += s.steps[l];
+      out.status = polish ? FrameStatus::smoothed : scalar::classify(out.before, out.after, params.tolerance);
+      const float* before = (reference ? reference : rotations) + frame * frame_floats;
+      out.rotation_change = lane_rotation_change(s, m.num_joints, before, l);
     }
+    kernels.scatter(m, s, rotations, queue.data(), queued);
     queued = 0;
+  }
+
+  // method separate: blends the corrections into the clean neighbours, re-checks the frames that moved
+  // and polishes those the blend made collide (DESIGN §1.7, engine/temporal_falloff.hpp)
+  void smooth(const BatchModel& m, std::span<float> rotations, std::span<FrameStats> stats,
+              std::int64_t* pair_hits_after) {
+    const std::size_t n = stats.size();
+    const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
+    for (std::size_t f = 0; f < n; ++f) {
+      const FrameStatus status = stats[f].status;
+      role[f] = status == FrameStatus::invalid ? FalloffRole::fixed
+                : status == FrameStatus::clean ? FalloffRole::target : FalloffRole::source;
+    }
+    blend_corrections(m.num_joints, params.falloff_frames, std::span<const float>(original.data(), n * frame_floats),
+                      rotations, std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
+
+    // re-check the moved frames in detection batches (not counted: repair's inner passes never are)
+    BatchState& s = detect.state();
+    std::size_t f = 0;
+    while (f < n) {
+      int count = 0;
+      for (; f < n && count < batch_frames; ++f)
+        if (moved[f]) check_queue[static_cast<std::size_t>(count++)] = static_cast<std::int64_t>(f);
+      if (count == 0) break;
+      kernels.gather(m, s, rotations.data(), check_queue.data(), count);
+      kernels.forward_kinematics(m, s);
+      kernels.cull_capsule_pairs(m, s, s.valid, false);
+      kernels.energy(m, s, nullptr);
+      for (int l = 0; l < count; ++l) {
+        const std::size_t frame = static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)]);
+        FrameStats& out = stats[frame];
+        out.status = FrameStatus::smoothed;
+        out.after = lane_parts(s, l);
+        out.rotation_change = largest_rotation_change(original.data() + frame * frame_floats,
+                                                      rotations.data() + frame * frame_floats, m.num_joints);
+        if (out.after.total > 0.0f) {
+          // the blend made it collide: polish it from the blended pose
+          queue[static_cast<std::size_t>(queued++)] = static_cast<std::int64_t>(frame);
+          if (queued == batch_frames) flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
+        }
+      }
+    }
+    flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
+  }
+
+  // binds the detection model and, for method separate, the optimiser's inflated model
+  const BatchModel& bind(const Skeleton& skel) {
+    if (params.method == Method::separate) {
+      inflated.bind_inflated(skel, params, broadphase, 0.5f * params.margin);
+      model.bind(skel, params, broadphase);
+      model.link_inflated(&inflated.model());
+      return model.model();
+    }
+    return model.bind(skel, params, broadphase);
   }
 
   Params params;
@@ -91,10 +167,17 @@ struct BatchEngine::State {
   int batch_frames;
   bool broadphase = true;
   BatchModelStore model;
+  BatchModelStore inflated;  // method separate: radii grown by margin / 2
   BatchStateStore detect;  // detection batches, in frame order
   BatchStateStore fix;     // repair batches, compacted colliding frames
   std::vector<std::int64_t> queue;  // frame indices waiting for a repair batch
+  std::vector<std::int64_t> check_queue;  // frame indices of one re-check batch (method separate)
   int queued = 0;
+  // method separate, per call of repair(): the frames as they came in, and per-frame blend flags; grown
+  // to the largest span seen and then reused (a pipeline worker allocates them once, for its first shard)
+  std::vector<float> original;
+  std::vector<FalloffRole> role;
+  std::vector<std::uint8_t> moved;
 };
 
 BatchEngine::BatchEngine(const Params& params, int max_joints, int batch_frames)
@@ -131,10 +214,20 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
   DECLASH_ASSERT(rotations.size() == n * frame_floats);
   DECLASH_ASSERT(pair_hits_before.size() == static_cast<std::size_t>(skel.num_pairs()));
   DECLASH_ASSERT(pair_hits_after.size() == static_cast<std::size_t>(skel.num_pairs()));
-  const BatchModel& m = st.model.bind(skel, st.params, st.broadphase);
+  const BatchModel& m = st.bind(skel);
   BatchState& s = st.detect.state();
   const std::size_t lanes = static_cast<std::size_t>(s.lanes);
   st.queued = 0;
+  const bool temporal = st.params.method == Method::separate && st.params.falloff_frames > 0;
+  if (temporal) {
+    if (st.original.size() < rotations.size()) st.original.resize(rotations.size());
+    if (st.role.size() < n) {
+      st.role.resize(n);
+      st.moved.resize(n);
+    }
+    std::copy(rotations.begin(), rotations.end(), st.original.begin());
+  }
+  const float* reference = temporal ? st.original.data() : nullptr;
 
   for (std::size_t begin = 0; begin < n; begin += static_cast<std::size_t>(st.batch_frames)) {
     const int count = static_cast<int>(std::min(n - begin, static_cast<std::size_t>(st.batch_frames)));
@@ -146,7 +239,7 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
       if (stats[frame].status == FrameStatus::unchanged) {
         // colliding: queue it for a compacted repair batch
         st.queue[static_cast<std::size_t>(st.queued++)] = static_cast<std::int64_t>(frame);
-        if (st.queued == st.batch_frames) st.flush(m, rotations.data(), stats, pair_hits_after.data());
+        if (st.queued == st.batch_frames) st.flush(m, rotations.data(), reference, stats, pair_hits_after.data(), false);
       } else if (stats[frame].status == FrameStatus::clean && s.renormalized[f]) {
         // clean but renormalised on request: the output carries the normalised quaternions
         float* out = rotations.data() + frame * frame_floats;
@@ -156,7 +249,8 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
       // clean and invalid frames are otherwise never written
     }
   }
-  st.flush(m, rotations.data(), stats, pair_hits_after.data());
+  st.flush(m, rotations.data(), reference, stats, pair_hits_after.data(), false);
+  if (temporal) st.smooth(m, rotations, stats, pair_hits_after.data());
 }
 
 BroadphaseCounters BatchEngine::broadphase_counters() const {

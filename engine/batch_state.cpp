@@ -54,6 +54,14 @@ BatchModelStore::BatchModelStore(int max_joints) : max_joints_(max_joints) {
 }
 
 const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& params, bool broadphase) {
+  return bind_inflated(skel, params, broadphase, 0.0f);
+}
+
+void BatchModelStore::link_inflated(const BatchModel* inflated) { model_.inflated = inflated; }
+
+const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Params& params, bool broadphase,
+                                                 float radius_growth) {
+  DECLASH_ASSERT(radius_growth >= 0.0f);
   DECLASH_ASSERT(skel.num_joints > 0 && skel.num_joints <= max_joints_);
   const auto joints = static_cast<std::size_t>(skel.num_joints);
   const std::size_t spheres = skel.sphere_pairs.size();
@@ -73,19 +81,20 @@ const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& para
 
   for (std::size_t j = 0; j < joints; ++j) {
     parent[j] = skel.joint_parent[j];
-    radius[j] = skel.joint_radius[j];
+    // + 0.0f is exact, so bind() gives the radii of the skeleton bit for bit
+    radius[j] = skel.joint_radius[j] + radius_growth;
     for (std::size_t c = 0; c < 3; ++c) offset[3 * j + c] = skel.joint_offset[3 * j + c];
   }
   // reaches are summed in float exactly as the scalar reference sums r_i + r_j
   for (std::size_t k = 0; k < spheres; ++k) {
     sphere_i[k] = skel.sphere_pairs[k].i;
     sphere_j[k] = skel.sphere_pairs[k].j;
-    sphere_reach[k] = skel.joint_radius[sphere_i[k]] + skel.joint_radius[sphere_j[k]];
+    sphere_reach[k] = radius[sphere_i[k]] + radius[sphere_j[k]];
   }
   for (std::size_t k = 0; k < capsules; ++k) {
     capsule_m[k] = skel.capsule_pairs[k].m;
     capsule_n[k] = skel.capsule_pairs[k].n;
-    capsule_reach[k] = skel.joint_radius[skel.joint_parent[capsule_m[k]]] + skel.joint_radius[skel.joint_parent[capsule_n[k]]];
+    capsule_reach[k] = radius[skel.joint_parent[capsule_m[k]]] + radius[skel.joint_parent[capsule_n[k]]];
   }
 
   model_.num_joints = skel.num_joints;
@@ -106,6 +115,10 @@ const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& para
   model_.quat_norm_tolerance = params.quat_norm_tolerance;
   model_.renormalize = params.renormalize;
   model_.broadphase = broadphase;
+  model_.inflated = nullptr;
+  model_.margin = 2.0f * radius_growth;
+  // the pull-back share is a fraction: clamp it into [0, 1]
+  model_.prior_weight = params.prior_weight < 0.0f ? 0.0f : (params.prior_weight > 1.0f ? 1.0f : params.prior_weight);
   return model_;
 }
 
@@ -120,10 +133,11 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   const std::size_t chunks = n / kChunkLanes;
 
   // per-joint columns, then per-lane columns
-  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4};
+  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4, 4};
   Carver<float> floats(floats_);
   for (std::size_t c : joint_columns) floats.plan(joints * c * n);
   for (int k = 0; k < 4; ++k) floats.plan(n);
+  floats.plan(4 * n);
   floats.allocate();
   Carver<std::int32_t> ints(ints_);
   for (int k = 0; k < 4; ++k) ints.plan(n);
@@ -141,10 +155,12 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   state_.moment = floats.take(joints * 3 * n);
   state_.gradient = floats.take(joints * 4 * n);
   state_.bone_bound = floats.take(joints * 4 * n);
+  state_.origin_q = floats.take(joints * 4 * n);
   state_.energy_sphere = floats.take(n);
   state_.energy_capsule = floats.take(n);
   state_.energy_total = floats.take(n);
   state_.penetration = floats.take(n);
+  state_.lane_sum = floats.take(4 * n);
   state_.valid = ints.take(n);
   state_.renormalized = ints.take(n);
   state_.active = ints.take(n);

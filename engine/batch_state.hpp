@@ -48,6 +48,12 @@ struct BatchModel {
   float quat_norm_tolerance = 1e-3f;  // |q| must lie in [1 - tol, 1 + tol]
   bool renormalize = false;           // normalise out-of-tolerance finite nonzero quaternions instead
   bool broadphase = true;             // false: every capsule pair-frame reaches the exact test
+
+  // method separate (engine/repair_batch.cpp): the optimiser descends on `inflated`, these same tables
+  // with every radius grown by margin / 2 (so every reach by margin); null means this model (margin 0)
+  const BatchModel* inflated = nullptr;
+  float margin = 0.0f;                // meters of clearance the optimiser aims for
+  float prior_weight = 0.0f;          // in [0, 1]: share of the deviation from the original pull back per step
 };
 
 // The mutable data of one batch. All pointers come from one BatchStateStore.
@@ -62,6 +68,8 @@ struct BatchState {
   float* moment = nullptr;         // [J][3][lanes] subtree sums M_j = sum x_d x f_d
   float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
   float* bone_bound = nullptr;     // [J][4][lanes] bounding sphere of bone j: centre xyz, radius
+  float* origin_q = nullptr;       // [J][4][lanes] method separate: local_q as the repair found it
+  float* lane_sum = nullptr;       // [4][lanes] method separate: per-lane reductions over joints
 
   float* energy_sphere = nullptr;   // [lanes] m^2
   float* energy_capsule = nullptr;  // [lanes] m^2, before lambda
@@ -88,6 +96,11 @@ class BatchModelStore {
   // Copies skel's tables and the relevant params; allocates nothing.
   // Precondition: skel.num_joints <= max_joints (asserted).
   const BatchModel& bind(const Skeleton& skel, const Params& params, bool broadphase);
+  // As bind, with every radius grown by radius_growth meters (>= 0): the optimiser's model of method
+  // separate, bound with radius_growth = margin / 2.
+  const BatchModel& bind_inflated(const Skeleton& skel, const Params& params, bool broadphase, float radius_growth);
+  // Points the bound model's `inflated` at another store's model (null: none); allocates nothing.
+  void link_inflated(const BatchModel* inflated);
   const BatchModel& model() const;
 
  private:
@@ -138,8 +151,9 @@ struct BatchKernels {
   void (*energy)(const BatchModel&, BatchState&, std::int64_t* pair_hits);
   // Energies, then force / moment / gradient for every lane.
   void (*energy_gradient)(const BatchModel&, BatchState&);
-  // Seed repair of every valid lane in place (DESIGN §1.6): on return local_q holds the repaired
-  // frames, steps the steps taken and the energy columns the final energies; pair_hits as in energy.
+  // Repair of every valid lane in place with `method` (seed: DESIGN §1.6; separate: engine/repair_batch.cpp,
+  // which descends on model.inflated): on return local_q holds the repaired frames, steps the steps taken
+  // and the energy columns the final energies (of `model`, without margin); pair_hits as in energy.
   void (*repair)(const BatchModel&, BatchState&, Method method, std::int64_t* pair_hits);
 };
 

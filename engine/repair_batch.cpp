@@ -7,13 +7,32 @@
 // stops early only when no lane is active. A lane's arithmetic never depends on the other lanes, so a
 // frame gets the same bits in any batch. The root's quaternion is never written.
 //
-// Vectorisation (GCC 12, -O3, -fopt-info-vec-optimized): step_joint and the mask update loop are
-// vectorised; the kernels it calls are documented in their own files.
+// separate (issue 7): the same descent geometry on E_m, the energy with every reach grown by a margin m
+// (model.inflated), with a unit-free step and a pull back towards the original pose:
+//   h = sqrt(E_m),  grad h = g / (2 h),  Newton on h = 0:  -h grad h / |grad h|^2 = -(2 E_m / |g|^2) g,
+// so the step is in radians whatever the length unit (E_m is m^2, g is m^2 per unit of q). With
+// d = tangent part of (q0 - q), q0 the pose the repair started from, the step is
+//   delta = -(2 E_m / |g|^2) g + beta (d - (d.g / |g|^2) g),
+// the second term pulling back a share beta (params.prior_weight) of the deviation along directions that
+// leave E_m unchanged to first order, so it never undoes the separation. |delta| (over all joints of
+// the lane) is capped at kMaxStep. A lane stops once its deepest inflated penetration is at most m / 2,
+// i.e. every pair clears its real reach by at least m / 2, far above float rounding: E = 0 exactly.
+// All sums over joints run in joint order per lane, so both ISAs and every batch give the same bits.
+//
+// Vectorisation (GCC 12, -O3, -fopt-info-vec-optimized): step_joint, deviation_sums, step_coefficients,
+// separate_step_joint and the mask loops are lane loops of plain arithmetic and selects.
+
+#include <cstring>
+#include <limits>
 
 #include "engine/batch_kernels.hpp"
 
 namespace declash::engine::DECLASH_KERNEL_NS {
 namespace {
+
+constexpr float kTiny = std::numeric_limits<float>::min();
+// largest step of one lane per iteration, in R^4 over all joints (about 0.25 rad of one joint)
+constexpr float kMaxStep = 0.125f;
 
 // q <- active ? normalize(q - eta g) : q for one joint
 void step_joint(float* __restrict q, const float* __restrict g, const std::int32_t* __restrict active, float eta,
@@ -43,6 +62,17 @@ int update_mask(const float* __restrict total, std::int32_t* __restrict active, 
   return remaining;
 }
 
+// active &= (deepest penetration > threshold); returns the number of lanes still active
+int update_mask_penetration(const float* __restrict penetration, float threshold, std::int32_t* __restrict active,
+                            std::size_t n) {
+  int remaining = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    active[l] = active[l] & (penetration[l] > threshold ? 1 : 0);
+    remaining += active[l];
+  }
+  return remaining;
+}
+
 void count_step(const std::int32_t* __restrict active, std::int32_t* __restrict steps, std::size_t n) {
   for (std::size_t l = 0; l < n; ++l) steps[l] += active[l];
 }
@@ -66,6 +96,120 @@ void repair_seed(const BatchModel& model, BatchState& state) {
   }
 }
 
+// sums over one joint of |g|^2, d.g and |d|^2, with d the tangent part of q0 - q at q (q unit)
+void deviation_sums(const float* __restrict q, const float* __restrict q0, const float* __restrict g,
+                    float* __restrict gg, float* __restrict gd, float* __restrict dd, std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const float qw = q[l], qx = q[n + l], qy = q[2 * n + l], qz = q[3 * n + l];
+    float dw = q0[l] - qw, dx = q0[n + l] - qx, dy = q0[2 * n + l] - qy, dz = q0[3 * n + l] - qz;
+    const float along = qw * dw + qx * dx + qy * dy + qz * dz;
+    dw -= along * qw;
+    dx -= along * qx;
+    dy -= along * qy;
+    dz -= along * qz;
+    const float gw = g[l], gx = g[n + l], gy = g[2 * n + l], gz = g[3 * n + l];
+    gg[l] += gw * gw + gx * gx + gy * gy + gz * gz;
+    gd[l] += gw * dw + gx * dx + gy * dy + gz * dz;
+    dd[l] += dw * dw + dx * dx + dy * dy + dz * dz;
+  }
+}
+
+// per lane: delta = cg g + cd d from the sums (Newton step on sqrt(E_m), null-space pull, cap)
+void step_coefficients(const float* __restrict total, float* __restrict gg_cg, float* __restrict gd_cd,
+                       const float* __restrict dd, float beta, std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const float gg = gg_cg[l];
+    const float safe = lane_max(gg, kTiny);
+    // no gradient (coincident centres only): no direction to move, so no step at all
+    const std::int32_t moves = gg > 0.0f ? 1 : 0;
+    const float newton = (2.0f * total[l]) / safe;
+    const float along = gd_cd[l] / safe;
+    // |delta|^2 = newton^2 |g|^2 + beta^2 |d - along g|^2 (the two parts are orthogonal)
+    const float perp = lane_max(dd[l] - along * gd_cd[l], 0.0f);
+    const float length2 = newton * newton * gg + beta * beta * perp;
+    const float scale = length2 > kMaxStep * kMaxStep ? kMaxStep / lane_sqrt(length2) : 1.0f;
+    const float cg = -(newton + beta * along) * scale;
+    const float cd = beta * scale;
+    gg_cg[l] = lane_select(moves, cg, 0.0f);
+    gd_cd[l] = lane_select(moves, cd, 0.0f);
+  }
+}
+
+// q <- active ? normalize(q + cg g + cd d) : q for one joint, d the tangent part of q0 - q
+void separate_step_joint(float* __restrict q, const float* __restrict q0, const float* __restrict g,
+                         const float* __restrict cg, const float* __restrict cd, const std::int32_t* __restrict active,
+                         std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const float qw = q[l], qx = q[n + l], qy = q[2 * n + l], qz = q[3 * n + l];
+    float dw = q0[l] - qw, dx = q0[n + l] - qx, dy = q0[2 * n + l] - qy, dz = q0[3 * n + l] - qz;
+    const float along = qw * dw + qx * dx + qy * dy + qz * dz;
+    dw -= along * qw;
+    dx -= along * qx;
+    dy -= along * qy;
+    dz -= along * qz;
+    const float a = cg[l], b = cd[l];
+    const float w = qw + (a * g[l] + b * dw);
+    const float x = qx + (a * g[n + l] + b * dx);
+    const float y = qy + (a * g[2 * n + l] + b * dy);
+    const float z = qz + (a * g[3 * n + l] + b * dz);
+    const float inv = 1.0f / lane_sqrt(w * w + x * x + y * y + z * z);
+    const std::int32_t on = active[l];
+    q[l] = lane_select(on, w * inv, qw);
+    q[n + l] = lane_select(on, x * inv, qx);
+    q[2 * n + l] = lane_select(on, y * inv, qy);
+    q[3 * n + l] = lane_select(on, z * inv, qz);
+  }
+}
+
+// q <- q / |q| for one joint: the descent assumes unit quaternions (input may be off by the tolerance)
+void normalize_joint(float* __restrict q, const std::int32_t* __restrict valid, std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const float w = q[l], x = q[n + l], y = q[2 * n + l], z = q[3 * n + l];
+    const float inv = 1.0f / lane_sqrt(w * w + x * x + y * y + z * z);
+    const std::int32_t on = valid[l];
+    q[l] = lane_select(on, w * inv, w);
+    q[n + l] = lane_select(on, x * inv, x);
+    q[2 * n + l] = lane_select(on, y * inv, y);
+    q[3 * n + l] = lane_select(on, z * inv, z);
+  }
+}
+
+void repair_separate(const BatchModel& model, BatchState& state) {
+  const BatchModel& inflated = model.inflated ? *model.inflated : model;
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t joints = static_cast<std::size_t>(model.num_joints);
+  for (std::size_t l = 0; l < n; ++l) {
+    state.active[l] = state.valid[l];
+    state.steps[l] = 0;
+  }
+  // start from unit quaternions and remember them: the pull back aims there
+  for (std::size_t j = 1; j < joints; ++j) normalize_joint(state.local_q + j * 4 * n, state.valid, n);
+  std::memcpy(state.origin_q, state.local_q, joints * 4 * n * sizeof(float));
+
+  float* gg = state.lane_sum;
+  float* gd = state.lane_sum + n;
+  float* dd = state.lane_sum + 2 * n;
+  const float threshold = 0.5f * inflated.margin;
+  for (int step = 0; step < model.steps; ++step) {
+    forward_kinematics(inflated, state);
+    cull_capsule_pairs(inflated, state, state.active, false);
+    energy_gradient(inflated, state);
+    if (update_mask_penetration(state.penetration, threshold, state.active, n) == 0) break;
+    std::memset(state.lane_sum, 0, 3 * n * sizeof(float));
+    for (std::size_t j = 1; j < joints; ++j)
+      deviation_sums(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd, dd, n);
+    step_coefficients(state.energy_total, gg, gd, dd, model.prior_weight, n);
+    for (std::size_t j = 1; j < joints; ++j)
+      separate_step_joint(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd,
+                          state.active, n);
+    count_step(state.active, state.steps, n);
+  }
+}
+
 }  // namespace
 
 void repair(const BatchModel& model, BatchState& state, Method method, std::int64_t* pair_hits) {
@@ -74,9 +218,7 @@ void repair(const BatchModel& model, BatchState& state, Method method, std::int6
       repair_seed(model, state);
       break;
     case Method::separate:
-      // TODO(issue 7): method `separate` (margin, line search, pose prior, temporal falloff) gets its own
-      // function here; until it lands it runs the seed descent.
-      repair_seed(model, state);
+      repair_separate(model, state);
       break;
   }
   // final energies of the frames as they will be written, over every valid lane

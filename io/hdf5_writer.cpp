@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "engine/assert.hpp"
+#include "io/hdf5_copy.hpp"
 #include "io/hdf5_reader_impl.hpp"
 #include "io/hdf5_strings.hpp"
 
@@ -34,87 +35,6 @@ constexpr std::array<const char*, kStatColumns> kStatNames = {
 // the roots a derived file never copies from its input: it writes its own
 bool is_regenerated(const std::string& name) {
   return name == "frames" || name == "stats" || name == "masks" || name == "provenance";
-}
-
-// names of every link in a group, in increasing name order (a callback that cannot throw)
-std::vector<std::string> link_names(hid_t group, const std::string& context) {
-  std::vector<std::string> names;
-  hsize_t index = 0;
-  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* data) noexcept -> herr_t {
-    try {
-      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-      return 0;
-    } catch (...) {
-      return -1;
-    }
-  };
-  h5::check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names), kWrite, context,
-            "cannot list the input's objects");
-  return names;
-}
-
-std::vector<std::string> attribute_names(hid_t object, const std::string& context) {
-  std::vector<std::string> names;
-  hsize_t index = 0;
-  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* data) noexcept -> herr_t {
-    try {
-      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-      return 0;
-    } catch (...) {
-      return -1;
-    }
-  };
-  h5::check(H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names), kWrite, context,
-            "cannot list the input's attributes");
-  return names;
-}
-
-// copies every attribute of source onto target, values and types unchanged
-void copy_attributes(hid_t source, hid_t target, const std::string& context) {
-  for (const std::string& name : attribute_names(source, context)) {
-    const std::string where = context + " attribute " + name;
-    const Handle in = h5::check_handle(H5Aopen(source, name.c_str(), H5P_DEFAULT), kWrite, where, "cannot open");
-    const Handle type = h5::check_handle(H5Aget_type(in.get()), kWrite, where, "cannot read the type");
-    const Handle space = h5::check_handle(H5Aget_space(in.get()), kWrite, where, "cannot read the dataspace");
-    const Handle memory_type = h5::check_handle(H5Tget_native_type(type.get(), H5T_DIR_DEFAULT), kWrite, where,
-                                                "cannot map the type to memory");
-    const hssize_t points = H5Sget_simple_extent_npoints(space.get());
-    std::vector<unsigned char> buffer(H5Tget_size(memory_type.get()) * static_cast<std::size_t>(std::max<hssize_t>(points, 1)));
-    h5::check(H5Aread(in.get(), memory_type.get(), buffer.data()), kWrite, where, "cannot read");
-    const Handle out = h5::check_handle(
-        H5Acreate2(target, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), kWrite, where,
-        "cannot create");
-    const herr_t written = H5Awrite(out.get(), memory_type.get(), buffer.data());
-    // variable-length parts were allocated by H5Aread
-    H5Dvlen_reclaim(memory_type.get(), space.get(), H5P_DEFAULT, buffer.data());
-    h5::check(written, kWrite, where, "cannot write");
-  }
-}
-
-// copies one link of source_group into target_group: objects by H5Ocopy, soft and external links as links
-void copy_link(hid_t source_group, hid_t target_group, const std::string& name, const std::string& context) {
-  H5L_info_t info;
-  h5::check(H5Lget_info(source_group, name.c_str(), &info, H5P_DEFAULT), kWrite, context, "cannot inspect link");
-  if (info.type == H5L_TYPE_HARD) {
-    h5::check(H5Ocopy(source_group, name.c_str(), target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite,
-              context, "cannot copy");
-    return;
-  }
-  std::vector<char> value(info.u.val_size + 1, '\0');
-  h5::check(H5Lget_val(source_group, name.c_str(), value.data(), value.size(), H5P_DEFAULT), kWrite, context,
-            "cannot read link");
-  if (info.type == H5L_TYPE_SOFT) {
-    h5::check(H5Lcreate_soft(value.data(), target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite, context,
-              "cannot create soft link");
-  } else if (info.type == H5L_TYPE_EXTERNAL) {
-    const char* file = nullptr;
-    const char* object = nullptr;
-    unsigned flags = 0;
-    h5::check(H5Lunpack_elink_val(value.data(), value.size(), &flags, &file, &object), kWrite, context,
-              "cannot read external link");
-    h5::check(H5Lcreate_external(file, object, target_group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), kWrite,
-              context, "cannot create external link");
-  }
 }
 
 std::string hex16(std::uint64_t value) {
@@ -148,7 +68,8 @@ struct Hdf5Writer::Impl {
   engine::MotionHeader header;
   QuatOrder quat_order = QuatOrder::xyzw;
   FrameLayout layout;  // of /frames, and of the per-frame statistics
-  const Hdf5Reader::Impl* input = nullptr;
+  const Hdf5Reader::Impl* input = nullptr;  // during the derived constructor only
+  std::string input_path;                   // the derived file's input, for provenance
 
   Handle file;
   Handle gcpl;  // groups: no time stamps
@@ -172,6 +93,7 @@ struct Hdf5Writer::Impl {
   void create_file();
   Handle create_group(hid_t parent, const char* name, const std::string& object);
   Handle frame_dcpl(int rank, const hsize_t* chunk) const;
+  Handle frame_dapl() const;
   Handle create_frames_dataset(hid_t group, const char* name, int rank, const hsize_t* dims, hid_t dcpl_id);
   void write_array(hid_t parent, const char* name, hid_t file_type, hid_t memory_type,
                    std::initializer_list<hsize_t> dims, const void* data, const std::string& object);
@@ -217,12 +139,19 @@ Handle Hdf5Writer::Impl::frame_dcpl(int rank, const hsize_t* chunk) const {
   return plist;
 }
 
+// a chunk cache of a few MiB, so that blocks not aligned to chunks never recompress a chunk twice
+Handle Hdf5Writer::Impl::frame_dapl() const {
+  Handle plist = h5::check_handle(H5Pcreate(H5P_DATASET_ACCESS), kWrite, path, "cannot create a plist");
+  h5::check(H5Pset_chunk_cache(plist.get(), 1009, std::size_t{8} << 20, 1.0), kWrite, path, "cannot size the chunk cache");
+  return plist;
+}
+
 Handle Hdf5Writer::Impl::create_frames_dataset(hid_t group, const char* name, int rank, const hsize_t* dims,
                                                hid_t dcpl_id) {
   // unlimited along N: a chunk may then be longer than the dataset (tiny files, N = 0)
   hsize_t max_dims[3] = {H5S_UNLIMITED, dims[1], rank > 2 ? dims[2] : 0};
   const Handle space = h5::check_handle(H5Screate_simple(rank, dims, max_dims), kWrite, path, "cannot create a dataspace");
-  return h5::check_handle(H5Dcreate2(group, name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, dcpl_id, H5P_DEFAULT),
+  return h5::check_handle(H5Dcreate2(group, name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, dcpl_id, frame_dapl().get()),
                           kWrite, where(std::string("/frames/") + name), "cannot create the dataset");
 }
 
@@ -306,15 +235,15 @@ void Hdf5Writer::Impl::write_new_layout() {
 // everything of the input but the regenerated roots, then /frames with the input's storage settings
 void Hdf5Writer::Impl::write_derived_layout() {
   const hid_t source = input->file.get();
-  copy_attributes(source, file.get(), where("/"));
-  for (const std::string& name : link_names(source, where("/")))
-    if (!is_regenerated(name)) copy_link(source, file.get(), name, where("/" + name));
+  h5::copy_attributes(source, file.get(), where("/"));
+  for (const std::string& name : h5::link_names(source, where("/")))
+    if (!is_regenerated(name)) h5::copy_link(source, file.get(), name, where("/" + name));
   if (!writes_frames()) return;
 
   const Handle source_frames = h5::check_handle(H5Gopen2(source, "frames", H5P_DEFAULT), kWrite, where("/frames"),
                                                 "cannot open the input's group");
   const Handle group = create_group(file.get(), "frames", "/frames");
-  copy_attributes(source_frames.get(), group.get(), where("/frames"));
+  h5::copy_attributes(source_frames.get(), group.get(), where("/frames"));
   // the frame datasets: the input's dataspace, chunking and filters, stored as float32
   auto recreate = [&](hid_t in, const char* name) {
     const std::string object = std::string("/frames/") + name;
@@ -322,17 +251,17 @@ void Hdf5Writer::Impl::write_derived_layout() {
     const Handle plist = h5::check_handle(H5Dget_create_plist(in), kWrite, where(object), "cannot read the input's plist");
     h5::check(H5Pset_obj_track_times(plist.get(), 0), kWrite, where(object), "cannot disable time stamps");
     Handle out = h5::check_handle(
-        H5Dcreate2(group.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite,
+        H5Dcreate2(group.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), frame_dapl().get()), kWrite,
         where(object), "cannot create the dataset");
-    copy_attributes(in, out.get(), where(object));
+    h5::copy_attributes(in, out.get(), where(object));
     return out;
   };
   rotation = recreate(input->rotation.get(), "local_rotation");
   translation = recreate(input->translation.get(), "root_translation");
   // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
-  for (const std::string& name : link_names(source_frames.get(), where("/frames")))
+  for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
     if (name != "local_rotation" && name != "root_translation")
-      copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
+      h5::copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
 }
 
 void Hdf5Writer::Impl::create_stat_columns() {
@@ -493,8 +422,7 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
   real("margin", p.margin);
   real("prior_weight", p.prior_weight);
   integer("falloff_frames", p.falloff_frames);
-  const std::string input_file =
-      options.input_name.empty() && input != nullptr ? input->path : options.input_name;
+  const std::string input_file = options.input_name.empty() ? input_path : options.input_name;
   h5::write_string_attribute(g, "input_file", std::filesystem::path(input_file).filename().string(), kWrite, context);
   h5::write_string_attribute(g, "input_checksum", hex16(summary->input_checksum), kWrite, context);
   h5::write_string_attribute(g, "created", created_time(), kWrite, context);
@@ -534,8 +462,10 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
   impl.header = input.header();
   impl.quat_order = input.quat_order();
   impl.layout = input.layout();
+  impl.input_path = input.path();
   impl.create_file();
   impl.write_derived_layout();
+  impl.input = nullptr;
   if (impl.writes_stats()) impl.create_stat_columns();
 }
 

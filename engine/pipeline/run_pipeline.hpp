@@ -19,7 +19,7 @@ struct PipelineOptions {
   bool repair = false;              // false: detection only (check)
   int threads = 0;                  // worker threads; 0: all cores
   std::int64_t shard_frames = 8192; // rounded up to a multiple of the source's chunk length
-  int batch_frames = 256;           // B of the SoA batches
+  int batch_frames = 64;            // B of the SoA batches (64 keeps a batch in L1/L2)
   int tokens_per_thread = 4;        // shards in flight per worker thread
   // called from the writer stage after each shard with (frames done, frames total)
   std::function<void(std::int64_t, std::int64_t)> progress;

@@ -44,7 +44,7 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
       const auto xm = x[static_cast<std::size_t>(m)], pm = x[static_cast<std::size_t>(skel.joint_parent[m])];
       const auto xn = x[static_cast<std::size_t>(n)], pn = x[static_cast<std::size_t>(skel.joint_parent[n])];
       const double gap = (0.5 * (xm + pm) - 0.5 * (xn + pn)).norm() - 0.5 * (xm - pm).norm() - 0.5 * (xn - pn).norm() -
-                         skel.capsule_radius(m) - skel.capsule_radius(n);
+                         double(skel.capsule_radius(m)) - double(skel.capsule_radius(n));
       if (gap < -1e-4) {
         ++overlapping;
         EXPECT_EQ(live, 1u) << "frame " << f << " pair " << k;
@@ -53,7 +53,7 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
   }
   EXPECT_GT(penetrating, 10);
   // it culls: far fewer pair-frames reach the exact test than exist
-  EXPECT_LT(h.state().pairs_tested, h.state().pairs_tested + h.state().pairs_culled);
+  EXPECT_GT(h.state().pairs_culled, h.state().pairs_tested);
   EXPECT_EQ(h.state().pairs_tested + h.state().pairs_culled,
             static_cast<std::int64_t>(frames) * static_cast<std::int64_t>(skel.capsule_pairs.size()));
   // the tested count is exactly the number of overlapping bounding-sphere pair-frames, up to lanes

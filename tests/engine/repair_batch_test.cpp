@@ -60,7 +60,9 @@ TEST(RepairBatch, StatusAndStepsFollowTheSeedRule) {
   const Repaired r = repair_colliding(fixtures::smpl24(), seed, 48, 120);
   for (const FrameStats& s : r.stats) {
     // the step budget is spent unless E reached exactly 0
-    if (s.after.total > 0.0f) EXPECT_EQ(s.steps, 120);
+    if (s.after.total > 0.0f) {
+      EXPECT_EQ(s.steps, 120);
+    }
     EXPECT_LE(s.steps, 120);
     EXPECT_GE(s.steps, 1);
     EXPECT_EQ(s.status, scalar::classify(s.before, s.after, Params{}.tolerance));

@@ -31,12 +31,15 @@ int run(const std::string& command, std::string& output) {
 }
 
 // the first Python on this machine that can import h5py (a pyenv python3 may shadow Debian's), or ""
-std::string python_with_h5py() {
-  for (const char* candidate : {"python3", "/usr/bin/python3"}) {
-    std::string ignored;
-    if (run(std::string(candidate) + " -c 'import h5py' 2>/dev/null", ignored) == 0) return candidate;
-  }
-  return {};
+const std::string& python_with_h5py() {
+  static const std::string found = [] {
+    for (const char* candidate : {"python3", "/usr/bin/python3"}) {
+      std::string ignored;
+      if (run(std::string(candidate) + " -c 'import h5py' 2>/dev/null", ignored) == 0) return std::string(candidate);
+    }
+    return std::string();
+  }();
+  return found;
 }
 
 // A repaired file of known content: seed-42 SMPL-24 motion, xyzw, gzip 4, two clips.

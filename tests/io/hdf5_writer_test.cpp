@@ -288,8 +288,8 @@ TEST(Hdf5Writer, RewritingTheSameContentGivesIdenticalBytes) {
     write_all(writer, data, frame_stats(65), block);
     writer.finish(summary_for(input.header()));
   };
-  repair("a.h5", 16);
-  repair("b.h5", 32);  // whole chunks either way, so the same chunk bytes reach the file
+  repair("a.h5", 7);   // blocks that end mid-chunk
+  repair("b.h5", 32);
   const std::vector<char> a = testing::file_bytes(dir.file("a.h5"));
   EXPECT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == testing::file_bytes(dir.file("b.h5")));

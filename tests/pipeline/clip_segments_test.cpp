@@ -8,10 +8,10 @@
 namespace declash::engine {
 namespace {
 
-using Run = std::tuple<std::int64_t, std::int64_t, int>;
+using SegmentRun = std::tuple<std::int64_t, std::int64_t, int>;
 
-std::vector<Run> runs_of(const MotionHeader& h, std::int64_t begin, std::int64_t count) {
-  std::vector<Run> runs;
+std::vector<SegmentRun> runs_of(const MotionHeader& h, std::int64_t begin, std::int64_t count) {
+  std::vector<SegmentRun> runs;
   ClipSegments(h).for_each(begin, count, [&](std::int64_t f, std::int64_t n, int c) { runs.emplace_back(f, n, c); });
   return runs;
 }
@@ -27,14 +27,14 @@ TEST(ClipSegments, RunsFollowClipBoundariesAndGaps) {
   // clips listed out of order, a gap at [10, 12) and frames past the last clip
   const MotionHeader h = header_with({{"b", 12, 8, 30}, {"a", 0, 10, 30}}, 25);
   EXPECT_EQ(runs_of(h, 0, 25),
-            (std::vector<Run>{{0, 10, 1}, {10, 2, -1}, {12, 8, 0}, {20, 5, -1}}));
-  EXPECT_EQ(runs_of(h, 5, 10), (std::vector<Run>{{5, 5, 1}, {10, 2, -1}, {12, 3, 0}}));
-  EXPECT_EQ(runs_of(h, 13, 2), (std::vector<Run>{{13, 2, 0}}));
+            (std::vector<SegmentRun>{{0, 10, 1}, {10, 2, -1}, {12, 8, 0}, {20, 5, -1}}));
+  EXPECT_EQ(runs_of(h, 5, 10), (std::vector<SegmentRun>{{5, 5, 1}, {10, 2, -1}, {12, 3, 0}}));
+  EXPECT_EQ(runs_of(h, 13, 2), (std::vector<SegmentRun>{{13, 2, 0}}));
 }
 
 TEST(ClipSegments, EmptyClipsAreSkipped) {
   const MotionHeader h = header_with({{"a", 0, 4, 30}, {"empty", 4, 0, 30}, {"c", 4, 4, 30}}, 8);
-  EXPECT_EQ(runs_of(h, 0, 8), (std::vector<Run>{{0, 4, 0}, {4, 4, 2}}));
+  EXPECT_EQ(runs_of(h, 0, 8), (std::vector<SegmentRun>{{0, 4, 0}, {4, 4, 2}}));
 }
 
 TEST(ClipSegments, EveryFrameCoveredExactlyOnceForAnySplit) {
