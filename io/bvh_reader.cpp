@@ -588,7 +588,10 @@ BvhClip convert_bvh(const BvhDocument& doc, const LengthUnit& unit, std::vector<
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t j = first + s;
     Eigen::Vector3d t = doc.joints[j].offset;
-    if (s == 0) t = above_translation + above_rotation * t;  // the rest root offset, in the file's world
+    // a promoted root's folded OFFSET is where the actor stood in the capture volume (-452 cm in
+    // Bandai's bow_old), not a body dimension: a root sphere sized from it would swallow the hands, so
+    // its rest offset is zero, as CMU's roots are (the per-frame root translation carries the placement)
+    if (s == 0) t = mover >= 0 ? Eigen::Vector3d::Zero() : t;
     else if (cols[j].has_position && doc.num_frames > 0) t = position_at(doc, cols[j], 0);
     for (int k = 0; k < 3; ++k) spec.joint_offset[3 * s + static_cast<std::size_t>(k)] = static_cast<float>(t[k] * scale);
   }

@@ -26,11 +26,11 @@ constexpr ErrorKind kWrite = ErrorKind::write_failed;
 // per-frame statistics columns, in the order they are created and written
 enum StatColumn {
   kEnergyBefore, kEnergyAfter, kSphereBefore, kCapsuleBefore, kSphereAfter, kCapsuleAfter,
-  kPenetrationBefore, kPenetrationAfter, kSteps, kStatus, kStatColumns
+  kPenetrationBefore, kPenetrationAfter, kRotationChange, kSteps, kStatus, kStatColumns
 };
 constexpr std::array<const char*, kStatColumns> kStatNames = {
     "energy_before", "energy_after", "sphere_before", "capsule_before", "sphere_after",
-    "capsule_after", "penetration_before", "penetration_after", "steps", "status"};
+    "capsule_after", "penetration_before", "penetration_after", "rotation_change", "steps", "status"};
 
 // the roots a derived file never copies from its input: it writes its own
 bool is_regenerated(const std::string& name) {
@@ -282,8 +282,8 @@ void Hdf5Writer::Impl::create_stat_columns() {
   std::vector<std::string> names;
   for (int s = 0; s < engine::kFrameStatusCount; ++s) names.emplace_back(engine::status_name(static_cast<engine::FrameStatus>(s)));
   h5::write_string_array_attribute(stat_columns[kStatus].get(), "names", names, kWrite, where("/stats/frames/status"));
-  const char* units[] = {"m^2", "m^2", "m^2", "m^2", "m^2", "m^2", "m", "m"};
-  for (int c = 0; c <= kPenetrationAfter; ++c)
+  const char* units[] = {"m^2", "m^2", "m^2", "m^2", "m^2", "m^2", "m", "m", "rad"};
+  for (int c = 0; c <= kRotationChange; ++c)
     h5::write_string_attribute(stat_columns[c].get(), "units", units[c], kWrite, where(std::string("/stats/frames/") + kStatNames[c]));
 }
 
@@ -538,6 +538,7 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
             case kCapsuleBefore: impl.float_column[f] = s.before.capsule; break;
             case kSphereAfter: impl.float_column[f] = s.after.sphere; break;
             case kCapsuleAfter: impl.float_column[f] = s.after.capsule; break;
+            case kRotationChange: impl.float_column[f] = s.rotation_change; break;
             case kPenetrationBefore: impl.float_column[f] = s.before.penetration; break;
             default: impl.float_column[f] = s.after.penetration; break;
           }

@@ -81,7 +81,9 @@ run() {
   local rss wall
   rss=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$timing")
   wall=$(sed -n 's/.*Elapsed (wall clock) time (h:mm:ss or m:ss): //p' "$timing")
-  record "{\"kind\": \"run\", \"name\": \"$name\", \"threads\": $threads, \"rss_kb\": $rss, \"wall\": \"$wall\", \"command\": \"$* --threads $threads\", \"summary\": $(tr -d '\n' <"$json")}"
+  # CPU share the process got: about 100 % per thread on a quiet machine, less when other jobs compete
+  cpu=$(sed -n 's/.*Percent of CPU this job got: \([0-9]*\)%.*/\1/p' "$timing")
+  record "{\"kind\": \"run\", \"name\": \"$name\", \"threads\": $threads, \"rss_kb\": $rss, \"cpu_percent\": ${cpu:-null}, \"wall\": \"$wall\", \"command\": \"$* --threads $threads\", \"summary\": $(tr -d '\n' <"$json")}"
 }
 
 # read_bound NAME FILE: the pure read of /frames/local_rotation

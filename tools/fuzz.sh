@@ -13,6 +13,8 @@ seconds=${1:-60}
 build=${DECLASH_FUZZ_BUILD:-build/fuzz}
 exe=${DECLASH_EXE:-build/release/cli/declash}
 jobs=${DECLASH_JOBS:-2}
+# warnings are not errors here: the GCC builds enforce them, and clang rejects the engine kernels'
+# "#pragma GCC ivdep" (-Wunknown-pragmas, re-enabled by -Wall after these flags)
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
 
 if [ ! -x "$exe" ]; then
@@ -21,7 +23,7 @@ if [ ! -x "$exe" ]; then
 fi
 
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DDECLASH_BUILD_FUZZERS=ON -DDECLASH_BUILD_TESTS=OFF -DDECLASH_BUILD_PERF=OFF -DDECLASH_WARNINGS_AS_ERRORS=ON \
+  -DDECLASH_BUILD_FUZZERS=ON -DDECLASH_BUILD_TESTS=OFF -DDECLASH_BUILD_PERF=OFF -DDECLASH_WARNINGS_AS_ERRORS=OFF \
   "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags" >/dev/null
 cmake --build "$build" --target fuzz_bvh fuzz_hdf5 -j "$jobs"
 

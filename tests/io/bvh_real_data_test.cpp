@@ -213,8 +213,11 @@ TEST_F(RealBvh, BandaiHipsBecomesTheRootAndCmuWarnsAboutCentimeters) {
   const engine::MotionData data = import_bvh_paths({bandai}, centimeters(), &warnings);
   EXPECT_EQ(data.header.skeleton.joint_name[0], "Hips");
   EXPECT_EQ(data.header.clips.size(), 5u);
-  // the Hips OFFSET (now the rest root offset) differs between the clips
-  EXPECT_EQ(data.header.clip_joint_offset.size(), data.header.clips.size() * data.header.num_joints() * 3u);
+  // the promoted root's rest offset is zero: its folded OFFSET is a place in the capture volume
+  // (-452 cm in bow_old), and a root sphere sized from it would swallow the hands
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(data.header.skeleton.joint_offset[k], 0.0f);
+  for (std::size_t c = 0; c < data.header.clip_joint_offset.size(); c += data.header.num_joints() * 3u)
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(data.header.clip_joint_offset[c + k], 0.0f);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("4 more of 5 files: 'Hips' carries the body's translation"), std::string::npos) << warnings[0];
   warnings.clear();
