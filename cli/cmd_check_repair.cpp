@@ -43,6 +43,8 @@ void refuse_output_over_input(const std::string& input, const std::string& outpu
 void run(CheckRepairOptions& o, bool repair) {
   apply_run_options(o.run);
   if (!o.output.empty()) refuse_output_over_input(o.input, o.output);
+  if (!o.output.empty()) check_output_path(o.output);
+  if (!o.json.empty()) check_output_path(o.json);
   io::Hdf5Reader reader(o.input);
 
   io::WriteOptions write_options;

@@ -147,6 +147,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--exclude-depth", options->params.exclude_depth, "Joint pairs this close in the tree are not tested")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_flag("--exclude-rest-overlaps", options->params.exclude_rest_overlaps,
+                "Also skip pairs that already overlap in the rest pose (as repair --exclude-rest-overlaps)");
   cmd->add_flag("-q,--quiet", options->quiet, "Print nothing (with --json)");
   cmd->callback([options] { run(*options); });
 }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cli/commands.hpp"
+#include "cli/common_options.hpp"
 #include "cli/progress.hpp"
 #include "datasets/generator.hpp"
 #include "engine/pipeline/copy_frames.hpp"
@@ -29,6 +30,7 @@ struct GenerateOptions {
 };
 
 void generate(const GenerateOptions& o) {
+  check_output_path(o.output);
   datasets::GeneratorOptions g;
   g.skeleton = o.skeleton == "robot" ? datasets::SkeletonKind::robot : datasets::SkeletonKind::smpl24;
   g.frames = o.frames;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/common_options.hpp"
 #include "engine/pipeline/copy_frames.hpp"
 #include "engine/pipeline/memory_frames.hpp"
 #include "io/bvh_import.hpp"
@@ -40,6 +41,7 @@ io::LengthUnit unit_or_usage_error(const std::string& text) {
 
 void import_bvh(const ImportOptions& o) {
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
+  check_output_path(o.output);
   std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
   std::vector<std::string> warnings;
   const engine::MotionData data = io::import_bvh_paths(inputs, unit, &warnings);

@@ -2,6 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+
+#include "io/error.hpp"
+
 namespace declash::cli {
 
 void add_logging_options(CLI::App& cmd, RunOptions& o) {
@@ -22,7 +26,7 @@ void add_logging_options(CLI::App& cmd, RunOptions& o) {
 void add_engine_options(CLI::App& cmd, RunOptions& o, bool with_method) {
   engine::Params& p = o.params;
   if (with_method)
-    cmd.add_option("--method", o.method, "Repair method: seed (the paper's) or separate")
+    cmd.add_option("--method", o.method, "Repair method: separate (contacts separate, pose kept close, smooth in time) or seed (the paper's, exactly)")
         ->check(CLI::IsMember({"seed", "separate"}))
         ->capture_default_str();
   cmd.add_option("--rho", p.rho, "Sphere radius per meter of bone length")->check(CLI::PositiveNumber)->capture_default_str();
@@ -49,6 +53,17 @@ void add_engine_options(CLI::App& cmd, RunOptions& o, bool with_method) {
   cmd.add_option("--falloff-frames", p.falloff_frames, "Method separate: half-width of the temporal blending window")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+}
+
+void check_output_path(const std::string& output) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::is_directory(output, error))
+    throw io::Error(io::ErrorKind::cannot_create, output + ": is a folder, not a file name for the output");
+  const fs::path parent = fs::path(output).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, error))
+    throw io::Error(io::ErrorKind::cannot_create, output + ": cannot create the file: folder " + parent.string() +
+                                                      " does not exist");
 }
 
 void apply_run_options(RunOptions& o) {

@@ -10,7 +10,7 @@ namespace declash::cli {
 
 struct RunOptions {
   engine::Params params;
-  std::string method = "seed";
+  std::string method = "separate";
   int threads = 0;            // 0: all cores
   int batch_frames = 64;
   std::int64_t shard_frames = 8192;
@@ -22,6 +22,9 @@ struct RunOptions {
 void add_logging_options(CLI::App& cmd, RunOptions& options);
 // Adds the engine parameters: --rho, --lambda, --exclude-depth, --step-size, --steps, --tolerance, ...
 void add_engine_options(CLI::App& cmd, RunOptions& options, bool with_method);
+// Throws io::Error(cannot_create) up front when `output` names a folder or lies in a missing folder,
+// rather than after the whole run.
+void check_output_path(const std::string& output);
 // Applies --log-level / --quiet to spdlog; validates --method. Throws CLI::ValidationError on bad values.
 void apply_run_options(RunOptions& options);
 

@@ -8,6 +8,7 @@
 #include <exception>
 
 #include "cli/commands.hpp"
+#include "cli/crash_guard.hpp"
 #include "cli/exit_codes.hpp"
 #include "io/error.hpp"
 
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   using namespace declash::cli;
   // a write past `ulimit -f` must fail with EFBIG (a clear error), not kill the process
   std::signal(SIGXFSZ, SIG_IGN);
+  install_crash_guard();
   auto logger = spdlog::stderr_color_mt("declash");
   logger->set_pattern("declash: %^%l%$: %v");
   spdlog::set_default_logger(logger);

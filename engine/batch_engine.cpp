@@ -39,6 +39,15 @@ float lane_rotation_change(const BatchState& state, int joints, const float* fra
   return largest;
 }
 
+// lane `lane` of local_q <- the AoS frame
+void restore_lane(BatchState& state, int joints, const float* frame, int lane) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  for (int j = 0; j < joints; ++j) {
+    float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n + static_cast<std::size_t>(lane);
+    for (std::size_t c = 0; c < 4; ++c) column[c * n] = frame[4 * j + static_cast<int>(c)];
+  }
+}
+
 EnergyParts lane_parts(const BatchState& state, int lane) {
   const auto f = static_cast<std::size_t>(lane);
   return {state.energy_sphere[f], state.energy_capsule[f], state.energy_total[f], state.penetration[f]};
@@ -74,7 +83,8 @@ struct BatchEngine::State {
         detect(max_joints, frames),
         fix(max_joints, frames),
         queue(static_cast<std::size_t>(frames)),
-        check_queue(static_cast<std::size_t>(frames)) {}
+        check_queue(static_cast<std::size_t>(frames)),
+        polish_queue(static_cast<std::size_t>(frames)) {}
 
   // fk, broadphase over the valid lanes (counted), energies
   void detect_batch(const BatchModel& m, std::int64_t* pair_hits) {
@@ -102,6 +112,13 @@ struct BatchEngine::State {
       out.steps += s.steps[l];
       out.status = polish ? FrameStatus::smoothed : scalar::classify(out.before, out.after, params.tolerance);
       const float* before = (reference ? reference : rotations) + frame * frame_floats;
+      if (params.method == Method::separate && !polish && out.status != FrameStatus::repaired) {
+        // separate writes a frame only when it repairs it: one it cannot (e.g. coincident joints, which
+        // have no direction to separate along) keeps its original bits instead of drifting off
+        restore_lane(s, m.num_joints, before, l);
+        out.after = out.before;
+        out.status = FrameStatus::unchanged;
+      }
       out.rotation_change = lane_rotation_change(s, m.num_joints, before, l);
     }
     kernels.scatter(m, s, rotations, queue.data(), queued);
@@ -119,8 +136,11 @@ struct BatchEngine::State {
       role[f] = status == FrameStatus::invalid ? FalloffRole::fixed
                 : status == FrameStatus::clean ? FalloffRole::target : FalloffRole::source;
     }
-    blend_corrections(m.num_joints, params.falloff_frames, std::span<const float>(original.data(), n * frame_floats),
-                      rotations, std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
+    const std::span<const float> before(original.data(), n * frame_floats);
+    blend_corrections(m.num_joints, params.falloff_frames, before, rotations,
+                      std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
+    smooth_corrections(m.num_joints, before, rotations, std::span<float>(blended.data(), n * frame_floats),
+                       std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
 
     // re-check the moved frames in detection batches (not counted: repair's inner passes never are)
     BatchState& s = detect.state();
@@ -137,18 +157,31 @@ struct BatchEngine::State {
       for (int l = 0; l < count; ++l) {
         const std::size_t frame = static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)]);
         FrameStats& out = stats[frame];
-        out.status = FrameStatus::smoothed;
+        const bool was_clean = role[frame] == FalloffRole::target;
         out.after = lane_parts(s, l);
+        out.status = was_clean ? FrameStatus::smoothed : scalar::classify(out.before, out.after, params.tolerance);
         out.rotation_change = largest_rotation_change(original.data() + frame * frame_floats,
                                                       rotations.data() + frame * frame_floats, m.num_joints);
         if (out.after.total > 0.0f) {
-          // the blend made it collide: polish it from the blended pose
-          queue[static_cast<std::size_t>(queued++)] = static_cast<std::int64_t>(frame);
+          // the blend made it collide (or left a repaired frame colliding): polish it from the blended pose
+          (was_clean ? queue : polish_queue)[static_cast<std::size_t>(was_clean ? queued++ : polish_queued++)] =
+              static_cast<std::int64_t>(frame);
           if (queued == batch_frames) flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
+          if (polish_queued == batch_frames) flush_sources(m, rotations.data(), stats, pair_hits_after);
         }
       }
     }
+    flush_sources(m, rotations.data(), stats, pair_hits_after);
     flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
+  }
+
+  // polishes the queued repaired frames that the smoothing left colliding (they keep a repair status)
+  void flush_sources(const BatchModel& m, float* rotations, std::span<FrameStats> stats, std::int64_t* pair_hits_after) {
+    std::swap(queue, polish_queue);
+    std::swap(queued, polish_queued);
+    flush(m, rotations, original.data(), stats, pair_hits_after, false);
+    std::swap(queue, polish_queue);
+    std::swap(queued, polish_queued);
   }
 
   // binds the detection model and, for method separate, the optimiser's inflated model
@@ -171,11 +204,14 @@ struct BatchEngine::State {
   BatchStateStore detect;  // detection batches, in frame order
   BatchStateStore fix;     // repair batches, compacted colliding frames
   std::vector<std::int64_t> queue;  // frame indices waiting for a repair batch
-  std::vector<std::int64_t> check_queue;  // frame indices of one re-check batch (method separate)
+  std::vector<std::int64_t> check_queue;   // frame indices of one re-check batch (method separate)
+  std::vector<std::int64_t> polish_queue;  // repaired frames to polish again after smoothing
   int queued = 0;
+  int polish_queued = 0;
   // method separate, per call of repair(): the frames as they came in, and per-frame blend flags; grown
   // to the largest span seen and then reused (a pipeline worker allocates them once, for its first shard)
   std::vector<float> original;
+  std::vector<float> blended;  // scratch of the smoothing pass
   std::vector<FalloffRole> role;
   std::vector<std::uint8_t> moved;
 };
@@ -218,9 +254,13 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
   BatchState& s = st.detect.state();
   const std::size_t lanes = static_cast<std::size_t>(s.lanes);
   st.queued = 0;
+  st.polish_queued = 0;
   const bool temporal = st.params.method == Method::separate && st.params.falloff_frames > 0;
   if (temporal) {
-    if (st.original.size() < rotations.size()) st.original.resize(rotations.size());
+    if (st.original.size() < rotations.size()) {
+      st.original.resize(rotations.size());
+      st.blended.resize(rotations.size());
+    }
     if (st.role.size() < n) {
       st.role.resize(n);
       st.moved.resize(n);

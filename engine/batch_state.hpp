@@ -69,7 +69,8 @@ struct BatchState {
   float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
   float* bone_bound = nullptr;     // [J][4][lanes] bounding sphere of bone j: centre xyz, radius
   float* origin_q = nullptr;       // [J][4][lanes] method separate: local_q as the repair found it
-  float* lane_sum = nullptr;       // [4][lanes] method separate: per-lane reductions over joints
+  float* accepted_q = nullptr;     // [J][4][lanes] method separate: the last accepted iterate
+  float* lane_sum = nullptr;       // [5][lanes] method separate: per-lane sums and line-search state
 
   float* energy_sphere = nullptr;   // [lanes] m^2
   float* energy_capsule = nullptr;  // [lanes] m^2, before lambda
@@ -80,6 +81,8 @@ struct BatchState {
   std::int32_t* renormalized = nullptr; // [lanes] 1 when gather normalised some quaternion of the frame
   std::int32_t* active = nullptr;       // [lanes] repair mask; also the broadphase lane weight
   std::int32_t* steps = nullptr;        // [lanes] gradient steps taken
+  std::int32_t* moving = nullptr;       // [lanes] method separate: the lane steps this round
+  std::int32_t* reverting = nullptr;    // [lanes] method separate: the lane's last step was rejected
 
   std::uint8_t* capsule_live = nullptr; // [C][lanes / kChunkLanes] 1 when some weighted lane survives
   int max_capsule_pairs = 0;

@@ -9,8 +9,9 @@
 //
 // Vectorisation (GCC 12, -O3, checked with -fopt-info-vec-optimized / -missed on this TU):
 // fk_joint's lane loop is vectorised (8 lanes with -march=x86-64-v3, 4 with baseline SSE2), sqrt and
-// division included (-fno-math-errno); gather/scatter are transposes and deliberately scalar (they
-// branch on the validity of each frame, which is not a lane kernel).
+// division included (-fno-math-errno). gather/scatter transpose 4x4 blocks (4 frames x wxyz of one
+// joint) with Float4 shuffles (engine/simd.hpp); gather's validity test is a vectorised lane loop over
+// the columns, and only the lanes it flags take the scalar per-quaternion rule.
 
 #include <cstring>
 
@@ -95,22 +96,61 @@ void gather_frames(const BatchModel& model, BatchState& state, const float* rota
                    const std::int64_t* frame_index, int count) {
   const int joints = model.num_joints;
   const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t used = static_cast<std::size_t>(count);
   const std::size_t frame_floats = static_cast<std::size_t>(joints) * 4;
-  for (std::size_t f = 0; f < n; ++f) {
-    state.valid[f] = 0;
-    state.renormalized[f] = 0;
-    if (f >= static_cast<std::size_t>(count)) {
-      // padding lane: an identity frame that no statistic ever reads
-      set_identity_lane(state, joints, f);
-      continue;
+  auto source = [&](std::size_t f) {
+    return rotations + (frame_index ? static_cast<std::size_t>(frame_index[f]) : f) * frame_floats;
+  };
+
+  // transpose, four frames at a time: one joint of four frames is a 4x4 block (frames x wxyz)
+  const std::size_t blocked = used / 4 * 4;
+  for (std::size_t f = 0; f < blocked; f += 4) {
+    const float* in[4] = {source(f), source(f + 1), source(f + 2), source(f + 3)};
+    for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j) {
+      Float4 block[4] = {load4(in[0] + 4 * j), load4(in[1] + 4 * j), load4(in[2] + 4 * j), load4(in[3] + 4 * j)};
+      transpose4(block);
+      float* column = state.local_q + j * 4 * n + f;
+      for (std::size_t c = 0; c < 4; ++c) store4(column + c * n, block[c]);
     }
-    const std::size_t source = frame_index ? static_cast<std::size_t>(frame_index[f]) : f;
-    const float* in = rotations + source * frame_floats;
+  }
+  for (std::size_t f = blocked; f < used; ++f) {
+    const float* in = source(f);
+    for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j)
+      for (std::size_t c = 0; c < 4; ++c) state.local_q[(j * 4 + c) * n + f] = in[4 * j + c];
+  }
+
+  // validity on the columns, vectorised: a lane stays valid while every |q| lies in the band. A
+  // non-finite component makes |q|^2 inf or NaN, which fails the band too, so this equals
+  // accept_quaternion's verdict without renormalisation; flagged lanes are redone below.
+  const float low = 1.0f - model.quat_norm_tolerance;
+  const float high = 1.0f + model.quat_norm_tolerance;
+  std::int32_t* __restrict valid = state.valid;
+  std::int32_t* __restrict renormalized = state.renormalized;
+  for (std::size_t f = 0; f < n; ++f) {
+    valid[f] = f < used ? 1 : 0;
+    renormalized[f] = 0;
+  }
+  for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j) {
+    const float* __restrict qw = state.local_q + j * 4 * n;
+    const float* __restrict qx = qw + n;
+    const float* __restrict qy = qw + 2 * n;
+    const float* __restrict qz = qw + 3 * n;
+    #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+    for (std::size_t f = 0; f < used; ++f) {
+      const float norm = lane_sqrt(qw[f] * qw[f] + qx[f] * qx[f] + qy[f] * qy[f] + qz[f] * qz[f]);
+      valid[f] &= (norm >= low && norm <= high) ? 1 : 0;
+    }
+  }
+
+  // rare lanes: the scalar rule (renormalisation, or identity for an invalid frame)
+  for (std::size_t f = 0; f < used; ++f) {
+    if (valid[f]) continue;
+    const float* in = source(f);
     bool ok = true;
-    bool renormalized = false;
+    bool renormalized_frame = false;
     for (int j = 0; j < joints; ++j) {
       float q[4] = {in[4 * j], in[4 * j + 1], in[4 * j + 2], in[4 * j + 3]};
-      ok = accept_quaternion(model, q, renormalized) && ok;
+      ok = accept_quaternion(model, q, renormalized_frame) && ok;
       float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n;
       for (int c = 0; c < 4; ++c) column[static_cast<std::size_t>(c) * n + f] = q[c];
     }
@@ -119,8 +159,19 @@ void gather_frames(const BatchModel& model, BatchState& state, const float* rota
       set_identity_lane(state, joints, f);
       continue;
     }
-    state.valid[f] = 1;
-    state.renormalized[f] = renormalized ? 1 : 0;
+    valid[f] = 1;
+    renormalized[f] = renormalized_frame ? 1 : 0;
+  }
+
+  // padding lanes: identity frames that no statistic ever reads
+  for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j) {
+    float* column = state.local_q + j * 4 * n;
+    for (std::size_t f = used; f < n; ++f) {
+      column[f] = 1.0f;
+      column[n + f] = 0.0f;
+      column[2 * n + f] = 0.0f;
+      column[3 * n + f] = 0.0f;
+    }
   }
 }
 
@@ -128,14 +179,26 @@ void scatter_frames(const BatchModel& model, const BatchState& state, float* rot
                     const std::int64_t* frame_index, int count) {
   const int joints = model.num_joints;
   const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t used = static_cast<std::size_t>(count);
   const std::size_t frame_floats = static_cast<std::size_t>(joints) * 4;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(count); ++f) {
-    const std::size_t target = frame_index ? static_cast<std::size_t>(frame_index[f]) : f;
-    float* out = rotations + target * frame_floats;
-    for (int j = 0; j < joints; ++j) {
-      const float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n;
-      for (int c = 0; c < 4; ++c) out[4 * j + c] = column[static_cast<std::size_t>(c) * n + f];
+  auto target = [&](std::size_t f) {
+    return rotations + (frame_index ? static_cast<std::size_t>(frame_index[f]) : f) * frame_floats;
+  };
+  // the inverse transpose, four frames at a time
+  const std::size_t blocked = used / 4 * 4;
+  for (std::size_t f = 0; f < blocked; f += 4) {
+    float* out[4] = {target(f), target(f + 1), target(f + 2), target(f + 3)};
+    for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j) {
+      const float* column = state.local_q + j * 4 * n + f;
+      Float4 block[4] = {load4(column), load4(column + n), load4(column + 2 * n), load4(column + 3 * n)};
+      transpose4(block);
+      for (std::size_t k = 0; k < 4; ++k) store4(out[k] + 4 * j, block[k]);
     }
+  }
+  for (std::size_t f = blocked; f < used; ++f) {
+    float* out = target(f);
+    for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j)
+      for (std::size_t c = 0; c < 4; ++c) out[4 * j + c] = state.local_q[(j * 4 + c) * n + f];
   }
 }
 

@@ -14,8 +14,12 @@
 // d = tangent part of (q0 - q), q0 the pose the repair started from, the step is
 //   delta = -(2 E_m / |g|^2) g + beta (d - (d.g / |g|^2) g),
 // the second term pulling back a share beta (params.prior_weight) of the deviation along directions that
-// leave E_m unchanged to first order, so it never undoes the separation. |delta| (over all joints of
-// the lane) is capped at kMaxStep. A lane stops once its deepest inflated penetration is at most m / 2,
+// leave E_m unchanged to first order (it can still re-open a contact that is not active yet, so the
+// second half of the step budget runs without it). |delta| (over all joints of
+// the lane) is capped by a per-lane trust radius (at most kMaxStep): a backtracking line search on E_m
+// rejects a step that raised E_m (back to the last accepted iterate, radius / 4), so E_m never rises and a
+// lane that cannot separate (coincident joints) stalls where it is instead of wandering off. A lane
+// stops once its deepest inflated penetration is at most m / 2,
 // i.e. every pair clears its real reach by at least m / 2, far above float rounding: E = 0 exactly.
 // All sums over joints run in joint order per lane, so both ISAs and every batch give the same bits.
 //
@@ -33,6 +37,43 @@ namespace {
 constexpr float kTiny = std::numeric_limits<float>::min();
 // largest step of one lane per iteration, in R^4 over all joints (about 0.25 rad of one joint)
 constexpr float kMaxStep = 0.125f;
+// a lane whose trust radius shrinks below this has no descent left: it stops at its last accepted iterate
+constexpr float kMinStep = 1e-6f;
+
+// the line search of one lane on E_m: a lane whose energy rose goes back to its last accepted iterate
+// and quarters its trust radius (and takes no step this round); otherwise the iterate is accepted and
+// the radius doubles up to kMaxStep. Returns the lanes still active.
+int line_search(const float* __restrict total, float* __restrict best, float* __restrict radius,
+                std::int32_t* __restrict active, std::int32_t* __restrict moves, std::int32_t* __restrict revert,
+                std::size_t n) {
+  int remaining = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    const std::int32_t worse = active[l] & (total[l] > best[l] ? 1 : 0);
+    revert[l] = worse;
+    const float grown = lane_min(2.0f * radius[l], kMaxStep);
+    radius[l] = worse ? 0.25f * radius[l] : lane_select(active[l], grown, radius[l]);
+    best[l] = (active[l] & (worse ^ 1)) ? total[l] : best[l];
+    active[l] = active[l] & (radius[l] >= kMinStep ? 1 : 0);
+    moves[l] = active[l] & (worse ^ 1);
+    remaining += active[l];
+  }
+  return remaining;
+}
+
+// per joint: accepted <- q where accepted (moves), q <- accepted where rejected (revert)
+void keep_or_revert(float* __restrict q, float* __restrict accepted, const std::int32_t* __restrict moves,
+                    const std::int32_t* __restrict revert_mask, std::size_t n) {
+  for (std::size_t c = 0; c < 4; ++c) {
+    float* __restrict qc = q + c * n;
+    float* __restrict ac = accepted + c * n;
+    #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+    for (std::size_t l = 0; l < n; ++l) {
+      const std::int32_t revert = revert_mask[l];
+      ac[l] = lane_select(moves[l], qc[l], ac[l]);
+      qc[l] = lane_select(revert, ac[l], qc[l]);
+    }
+  }
+}
 
 // q <- active ? normalize(q - eta g) : q for one joint
 void step_joint(float* __restrict q, const float* __restrict g, const std::int32_t* __restrict active, float eta,
@@ -117,7 +158,7 @@ void deviation_sums(const float* __restrict q, const float* __restrict q0, const
 
 // per lane: delta = cg g + cd d from the sums (Newton step on sqrt(E_m), null-space pull, cap)
 void step_coefficients(const float* __restrict total, float* __restrict gg_cg, float* __restrict gd_cd,
-                       const float* __restrict dd, float beta, std::size_t n) {
+                       const float* __restrict dd, const float* __restrict radius, float beta, std::size_t n) {
   #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
   for (std::size_t l = 0; l < n; ++l) {
     const float gg = gg_cg[l];
@@ -129,7 +170,8 @@ void step_coefficients(const float* __restrict total, float* __restrict gg_cg, f
     // |delta|^2 = newton^2 |g|^2 + beta^2 |d - along g|^2 (the two parts are orthogonal)
     const float perp = lane_max(dd[l] - along * gd_cd[l], 0.0f);
     const float length2 = newton * newton * gg + beta * beta * perp;
-    const float scale = length2 > kMaxStep * kMaxStep ? kMaxStep / lane_sqrt(length2) : 1.0f;
+    const float cap = radius[l];
+    const float scale = length2 > cap * cap ? cap / lane_sqrt(length2) : 1.0f;
     const float cg = -(newton + beta * along) * scale;
     const float cd = beta * scale;
     gg_cg[l] = lane_select(moves, cg, 0.0f);
@@ -190,23 +232,40 @@ void repair_separate(const BatchModel& model, BatchState& state) {
   for (std::size_t j = 1; j < joints; ++j) normalize_joint(state.local_q + j * 4 * n, state.valid, n);
   std::memcpy(state.origin_q, state.local_q, joints * 4 * n * sizeof(float));
 
+  std::memcpy(state.accepted_q, state.local_q, joints * 4 * n * sizeof(float));
   float* gg = state.lane_sum;
   float* gd = state.lane_sum + n;
   float* dd = state.lane_sum + 2 * n;
+  float* best = state.lane_sum + 3 * n;    // E_m of the last accepted iterate
+  float* radius = state.lane_sum + 4 * n;  // trust radius of the step
+  std::int32_t* moves = state.moving;
+  std::int32_t* revert = state.reverting;
+  for (std::size_t l = 0; l < n; ++l) {
+    best[l] = std::numeric_limits<float>::infinity();
+    radius[l] = kMaxStep;
+  }
   const float threshold = 0.5f * inflated.margin;
-  for (int step = 0; step < model.steps; ++step) {
+  // the last round only evaluates (and reverts) the last step taken
+  for (int step = 0; step <= model.steps; ++step) {
     forward_kinematics(inflated, state);
     cull_capsule_pairs(inflated, state, state.active, false);
     energy_gradient(inflated, state);
-    if (update_mask_penetration(state.penetration, threshold, state.active, n) == 0) break;
+    // a lane that clears every reach by margin / 2 is done, at this very iterate
+    update_mask_penetration(state.penetration, threshold, state.active, n);
+    const int remaining = line_search(state.energy_total, best, radius, state.active, moves, revert, n);
+    for (std::size_t j = 1; j < joints; ++j)
+      keep_or_revert(state.local_q + j * 4 * n, state.accepted_q + j * 4 * n, moves, revert, n);
+    if (remaining == 0 || step == model.steps) break;
     std::memset(state.lane_sum, 0, 3 * n * sizeof(float));
     for (std::size_t j = 1; j < joints; ++j)
       deviation_sums(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd, dd, n);
-    step_coefficients(state.energy_total, gg, gd, dd, model.prior_weight, n);
+    // the pull can keep re-opening contacts it does not see; the second half of the budget goes without it
+    const float beta = step < model.steps / 2 ? model.prior_weight : 0.0f;
+    step_coefficients(state.energy_total, gg, gd, dd, radius, beta, n);
     for (std::size_t j = 1; j < joints; ++j)
       separate_step_joint(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd,
-                          state.active, n);
-    count_step(state.active, state.steps, n);
+                          moves, n);
+    count_step(moves, state.steps, n);
   }
 }
 

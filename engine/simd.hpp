@@ -31,4 +31,29 @@ inline float lane_select(std::int32_t on, float a, float b) {
   return __builtin_bit_cast(float, bits);
 }
 
+// Four floats as one value (GCC vector extension: SSE registers on both ISAs, plain lane-wise IEEE
+// arithmetic, so no result differs from the scalar code). Used by the AoS <-> SoA transposes.
+using Float4 = float __attribute__((vector_size(16)));
+
+// unaligned load / store of four consecutive floats
+inline Float4 load4(const float* p) {
+  Float4 v;
+  __builtin_memcpy(&v, p, sizeof(v));
+  return v;
+}
+inline void store4(float* p, Float4 v) { __builtin_memcpy(p, &v, sizeof(v)); }
+
+// 4x4 transpose in place: rows r[0..3] become columns (r[i][k] <-> r[k][i])
+inline void transpose4(Float4 r[4]) {
+  using Int4 = std::int32_t __attribute__((vector_size(16)));
+  const Float4 lo01 = __builtin_shuffle(r[0], r[1], Int4{0, 4, 1, 5});  // r00 r10 r01 r11
+  const Float4 lo23 = __builtin_shuffle(r[2], r[3], Int4{0, 4, 1, 5});  // r20 r30 r21 r31
+  const Float4 hi01 = __builtin_shuffle(r[0], r[1], Int4{2, 6, 3, 7});  // r02 r12 r03 r13
+  const Float4 hi23 = __builtin_shuffle(r[2], r[3], Int4{2, 6, 3, 7});  // r22 r32 r23 r33
+  r[0] = __builtin_shuffle(lo01, lo23, Int4{0, 1, 4, 5});
+  r[1] = __builtin_shuffle(lo01, lo23, Int4{2, 3, 6, 7});
+  r[2] = __builtin_shuffle(hi01, hi23, Int4{0, 1, 4, 5});
+  r[3] = __builtin_shuffle(hi01, hi23, Int4{2, 3, 6, 7});
+}
+
 }  // namespace declash::engine::DECLASH_KERNEL_NS

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "engine/assert.hpp"
@@ -130,6 +131,43 @@ void blend_corrections(int joints, int window, std::span<const float> original, 
       result[base + 3] = static_cast<float>(q.z);
     }
     moved[f] = any ? 1 : 0;
+  }
+}
+
+void smooth_corrections(int joints, std::span<const float> original, std::span<float> result,
+                        std::span<float> blended, std::span<const FalloffRole> role, std::span<std::uint8_t> moved) {
+  const std::size_t n = role.size();
+  const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+  DECLASH_ASSERT(original.size() == n * per_frame && result.size() == n * per_frame && blended.size() >= n * per_frame);
+  static constexpr double kKernel[2 * kSmoothingRadius + 1] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
+  std::copy(result.begin(), result.end(), blended.begin());
+  const auto count = static_cast<std::int64_t>(n);
+  for (std::int64_t f = 0; f < count; ++f) {
+    const auto at = static_cast<std::size_t>(f);
+    if (role[at] == FalloffRole::fixed) continue;
+    for (int j = 1; j < joints; ++j) {
+      double v[3] = {0.0, 0.0, 0.0};
+      bool any = false;
+      for (int k = -kSmoothingRadius; k <= kSmoothingRadius; ++k) {
+        const std::int64_t g = f + k;
+        if (g < 0 || g >= count || role[static_cast<std::size_t>(g)] == FalloffRole::fixed) continue;
+        const std::size_t base = static_cast<std::size_t>(g) * per_frame + 4 * static_cast<std::size_t>(j);
+        if (std::memcmp(&original[base], &blended[base], 4 * sizeof(float)) == 0) continue;
+        double d[3];
+        rotation_delta(&original[base], &blended[base], d);
+        for (int c = 0; c < 3; ++c) v[c] += kKernel[k + kSmoothingRadius] * d[c];
+        any = true;
+      }
+      const std::size_t base = at * per_frame + 4 * static_cast<std::size_t>(j);
+      // no corrected frame nearby: the joint keeps its bits
+      if (!any) continue;
+      const Quatd q = multiply(load_unit(&original[base]), exp_rotation(v));
+      result[base] = static_cast<float>(q.w);
+      result[base + 1] = static_cast<float>(q.x);
+      result[base + 2] = static_cast<float>(q.y);
+      result[base + 3] = static_cast<float>(q.z);
+    }
+    moved[at] = std::memcmp(&result[at * per_frame], &original[at * per_frame], per_frame * sizeof(float)) != 0 ? 1 : 0;
   }
 }
 

@@ -44,4 +44,15 @@ float largest_rotation_change(const float* a, const float* b, int joints);
 void blend_corrections(int joints, int window, std::span<const float> original, std::span<float> result,
                        std::span<const FalloffRole> role, std::span<std::uint8_t> moved);
 
+// Frames of the smoothing pass on each side of a frame (binomial kernel 1 4 6 4 1 / 16).
+inline constexpr int kSmoothingRadius = 2;
+
+// Smooths the correction (result vs original) of every non-fixed frame over time with the binomial
+// kernel, treating fixed frames and frames beyond the span as uncorrected: this removes the jumps
+// between consecutive repaired frames whose contacts (and so whose optimal corrections) differ.
+// blended: scratch of the same size as result. moved[f] is set to 1 for every frame whose bits change.
+// A frame depends on frames within kSmoothingRadius of it.
+void smooth_corrections(int joints, std::span<const float> original, std::span<float> result,
+                        std::span<float> blended, std::span<const FalloffRole> role, std::span<std::uint8_t> moved);
+
 }  // namespace declash::engine

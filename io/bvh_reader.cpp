@@ -593,7 +593,12 @@ BvhClip convert_bvh(const BvhDocument& doc, const LengthUnit& unit, std::vector<
     // its rest offset is zero, as CMU's roots are (the per-frame root translation carries the placement)
     if (s == 0) t = mover >= 0 ? Eigen::Vector3d::Zero() : t;
     else if (cols[j].has_position && doc.num_frames > 0) t = position_at(doc, cols[j], 0);
-    for (int k = 0; k < 3; ++k) spec.joint_offset[3 * s + static_cast<std::size_t>(k)] = static_cast<float>(t[k] * scale);
+    for (int k = 0; k < 3; ++k) {
+      const float meters = static_cast<float>(t[k] * scale);
+      if (!std::isfinite(meters))
+        fail(doc.source, doc.joints[j].line, "the offset of '" + doc.joints[j].name + "' does not fit float32 meters");
+      spec.joint_offset[3 * s + static_cast<std::size_t>(k)] = meters;
+    }
   }
 
   const std::size_t frames = static_cast<std::size_t>(doc.num_frames);
@@ -615,7 +620,13 @@ BvhClip convert_bvh(const BvhDocument& doc, const LengthUnit& unit, std::vector<
       out[3] = static_cast<float>(q.z());
     }
     const Eigen::Vector3d root = above_translation + above_rotation * translation_at(doc, cols, first, ff);
-    for (int k = 0; k < 3; ++k) clip.root_translation[3 * f + static_cast<std::size_t>(k)] = static_cast<float>(root[k] * scale);
+    for (int k = 0; k < 3; ++k) {
+      const float meters = static_cast<float>(root[k] * scale);
+      // finite in the file can still overflow float32 meters (1e300 cm)
+      if (!std::isfinite(meters))
+        fail(doc.source, doc.first_frame_line + static_cast<int>(f), "the root position does not fit float32 meters");
+      clip.root_translation[3 * f + static_cast<std::size_t>(k)] = meters;
+    }
   }
 
   const std::string problem = engine::validate_skeleton(spec);

@@ -1,5 +1,7 @@
 #include "io/hdf5_reader.hpp"
 
+#include "io/input_guard.hpp"
+
 #include <hdf5.h>
 
 #include <algorithm>
@@ -326,6 +328,7 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   const h5::ErrorPrinterGuard quiet;
   Impl& impl = *impl_;
   impl.path = path;
+  const ParsingInput parsing(impl.path, true);
 
   // a file that is absent or unreadable is missing input; one HDF5 cannot open is bad data
   std::error_code ec;
@@ -395,6 +398,7 @@ void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock
   const Impl& impl = *impl_;
   DECLASH_ASSERT(begin >= 0 && count >= 0 && begin <= impl.header.num_frames - count);
   const h5::ErrorPrinterGuard quiet;
+  const ParsingInput parsing(impl.path, false);
   const int joints = impl.header.num_joints();
   out.begin = begin;
   out.resize(count, joints);

@@ -1,5 +1,7 @@
 #include "io/hdf5_writer.hpp"
 
+#include "io/input_guard.hpp"
+
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -91,6 +93,7 @@ struct Hdf5Writer::Impl {
   bool writes_stats() const { return options.mode != WriteMode::frames; }
 
   void create_file();
+  void abandon();
   Handle create_group(hid_t parent, const char* name, const std::string& object);
   Handle frame_dcpl(int rank, const hsize_t* chunk) const;
   Handle frame_dapl() const;
@@ -122,6 +125,7 @@ void Hdf5Writer::Impl::create_file() {
   h5::check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), ErrorKind::cannot_create, path, "cannot set close degree");
   file = h5::check_handle(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), ErrorKind::cannot_create,
                           path, ("cannot create " + temp_path).c_str());
+  register_temporary_output(temp_path);
 }
 
 Handle Hdf5Writer::Impl::create_group(hid_t parent, const char* name, const std::string& object) {
@@ -447,9 +451,14 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& head
   impl.quat_order = options.quat_order;
   impl.layout = options.layout;
   DECLASH_ASSERT(impl.layout.chunk_frames > 0 && impl.layout.gzip_level <= 9);
-  impl.create_file();
-  impl.write_new_layout();
-  if (impl.writes_stats()) impl.create_stat_columns();
+  try {
+    impl.create_file();
+    impl.write_new_layout();
+    if (impl.writes_stats()) impl.create_stat_columns();
+  } catch (...) {
+    impl.abandon();  // the destructor does not run for a constructor that throws
+    throw;
+  }
 }
 
 Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const WriteOptions& options)
@@ -463,20 +472,41 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
   impl.quat_order = input.quat_order();
   impl.layout = input.layout();
   impl.input_path = input.path();
-  impl.create_file();
-  impl.write_derived_layout();
-  impl.input = nullptr;
-  if (impl.writes_stats()) impl.create_stat_columns();
+  try {
+    impl.create_file();
+    {
+      const ParsingInput parsing(impl.input_path, false);  // copying parses the input's objects
+      impl.write_derived_layout();
+    }
+    impl.input = nullptr;
+    if (impl.writes_stats()) impl.create_stat_columns();
+  } catch (const Error& e) {
+    impl.abandon();
+    // a copy that fails without a failed write comes from a corrupt input, not from the output
+    const std::string message = e.what();
+    if (e.kind() == ErrorKind::write_failed && message.find("write failed") == std::string::npos &&
+        message.find("too large") == std::string::npos)
+      throw Error(ErrorKind::bad_data, impl.input_path + ": cannot copy its objects (corrupt file?): " + message);
+    throw;
+  } catch (...) {
+    impl.abandon();
+    throw;
+  }
 }
 
 Hdf5Writer::~Hdf5Writer() {
   const h5::ErrorPrinterGuard quiet;
   Impl& impl = *impl_;
   if (impl.finished) return;
-  // a failed run: drop the half-written temporary so nothing partial survives
-  impl.close_all();
+  impl.abandon();
+}
+
+// a failed run: drop the half-written temporary so nothing partial survives
+void Hdf5Writer::Impl::abandon() {
+  close_all();
   (void)h5::error_stack();
-  if (!impl.temp_path.empty()) std::remove(impl.temp_path.c_str());
+  if (!temp_path.empty()) std::remove(temp_path.c_str());
+  unregister_temporary_output();
 }
 
 void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {
@@ -570,6 +600,7 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);
   if (std::rename(impl.temp_path.c_str(), impl.path.c_str()) != 0)
     throw Error(kWrite, impl.path + ": cannot rename " + impl.temp_path + " into place: " + std::strerror(errno));
+  unregister_temporary_output();
   impl.finished = true;
 }
 

@@ -155,6 +155,10 @@ def main():
             target = "≥ 3 M frames/s" if comp == "none" and t == 2 else ""
             row(f"check {label}, {fr} frames, {t} thread(s), frames/s", v, target,
                 verdict(v, 3e6) if target else "", res.command(name, t))
+        for t in (1, 2):
+            row(f"check {label}, {t} thread(s): CPU share the process got",
+                res.run_figure(name, t, lambda r: r.get("cpu_percent")), f"≈ {100 * t} % when quiet", "",
+                "/usr/bin/time -v", " %")
         s1, s2 = res.fps(name, 1), res.fps(name, 2)
         row(f"check {label}: speedup 1 → 2 threads", s2 / s1 if s1 and s2 else None, "", "", "(ratio of the two rows above)")
         rb = res.read_fps(f"read_{comp}")
@@ -172,6 +176,9 @@ def main():
         v = res.colliding_fps("repair_half", t)
         row(f"repair: colliding frames/s, {t} thread(s)", v, "≥ 20 k colliding/s" if t == 2 else "",
             verdict(v, 2e4) if t == 2 else "", "(colliding_frames_before ÷ seconds)")
+    for t in (1, 2):
+        row(f"repair, {t} thread(s): CPU share the process got", res.run_figure("repair_half", t, lambda r: r.get("cpu_percent")),
+            f"≈ {100 * t} % when quiet", "", "/usr/bin/time -v", " %")
     r1, r2 = res.colliding_fps("repair_half", 1), res.colliding_fps("repair_half", 2)
     sp = r2 / r1 if r1 and r2 else None
     row("repair: speedup 1 → 2 threads", sp, "≥ 1.8", verdict(sp, 1.8), "(ratio of the two rows above)")

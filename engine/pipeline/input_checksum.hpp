@@ -1,7 +1,7 @@
 #pragma once
-// The input checksum recorded in provenance: FNV-1a over 64-bit words (word-wise, so hashing keeps up
-// with the reader) of three byte streams, the skeleton, the quaternions and the root translations, each
-// in frame order. Separate streams make the value independent of how frames are split into shards.
+// The input checksum recorded in provenance: FNV-1a over 64-bit words of the skeleton, combined with
+// FNV-1a over the per-frame hashes in frame order. Hashing each frame on its own lets the parallel stage
+// do the work, and makes the value independent of how frames are split into shards.
 
 #include <cstdint>
 #include <cstring>
@@ -62,24 +62,27 @@ class InputChecksum {
     skeleton_.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
   }
 
-  // Frames [skip, skip + count) of block, which must follow the frames added before.
-  void add_frames(const FrameBlock& block, std::int64_t skip, std::int64_t count, int joints) {
-    const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
-    rotations_.add_bytes(block.local_rotation.data() + static_cast<std::size_t>(skip) * per_frame,
-                         static_cast<std::size_t>(count) * per_frame * sizeof(float));
-    roots_.add_bytes(block.root_translation.data() + static_cast<std::size_t>(skip) * 3,
-                     static_cast<std::size_t>(count) * 3 * sizeof(float));
+  // The hash of one frame's bytes (its J quaternions, then its root translation). Computed by the
+  // parallel stage, so the serial reader does not pay for hashing.
+  static std::uint64_t frame_hash(const float* rotation, int joints, const float* root_translation) {
+    StreamHash h;
+    h.add_bytes(rotation, static_cast<std::size_t>(joints) * 4 * sizeof(float));
+    h.add_bytes(root_translation, 3 * sizeof(float));
+    return h.value();
   }
+
+  // Frame hashes must arrive in frame order, each frame once.
+  void add_frame_hash(std::uint64_t hash) { frames_.add_bytes(&hash, sizeof hash); }
 
   std::uint64_t value() const {
     StreamHash combined;
-    const std::uint64_t parts[3] = {skeleton_.value(), rotations_.value(), roots_.value()};
+    const std::uint64_t parts[2] = {skeleton_.value(), frames_.value()};
     combined.add_bytes(parts, sizeof parts);
     return combined.value();
   }
 
  private:
-  StreamHash skeleton_, rotations_, roots_;
+  StreamHash skeleton_, frames_;
 };
 
 }  // namespace declash::engine

@@ -13,6 +13,7 @@
 #include "engine/batch_engine.hpp"
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/input_checksum.hpp"
+#include "engine/temporal_falloff.hpp"
 
 namespace declash::engine {
 namespace {
@@ -26,6 +27,7 @@ struct ShardSlot {
   std::vector<FrameStats> stats; // one per frame of `frames`
   FrameBlock core;               // the core alone, when context was read (else unused)
   std::vector<FrameStats> core_stats;
+  std::vector<std::uint64_t> frame_hash;  // InputChecksum::frame_hash of each core frame
   std::vector<std::int64_t> hits_before;
   std::vector<std::int64_t> hits_after;
   BroadphaseCounters broadphase;
@@ -53,7 +55,7 @@ class ShardRunner {
   ShardRunner(const MotionHeader& header, const Params& params, const PipelineOptions& options)
       : header_(header), params_(params), options_(options), segments_(header),
         skeletons_(build_clip_skeletons(header, params)), base_(build_skeleton(header.skeleton, params)),
-        context_(context_frames(params)) {
+        context_(options.repair ? context_frames(params) : 0) {
     const int workers = tbb::this_task_arena::max_concurrency();
     for (int w = 0; w < workers; ++w)
       engines_.push_back(std::make_unique<BatchEngine>(params, header.num_joints(), options.batch_frames));
@@ -70,7 +72,9 @@ class ShardRunner {
     BatchEngine& engine = *engines_[tbb::this_task_arena::current_thread_index()];
     const int joints = header_.num_joints();
     const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+    // broadphase counters cover the detection of core frames only, never context frames
     const BroadphaseCounters start = engine.broadphase_counters();
+    slot.broadphase = {};
     std::fill(slot.hits_before.begin(), slot.hits_before.end(), 0);
     std::fill(slot.hits_after.begin(), slot.hits_after.end(), 0);
     slot.stats.resize(static_cast<std::size_t>(slot.frames.count));
@@ -92,8 +96,10 @@ class ShardRunner {
     });
     if (!options_.repair) std::copy(slot.hits_before.begin(), slot.hits_before.end(), slot.hits_after.begin());
 
-    const BroadphaseCounters end = engine.broadphase_counters();
-    slot.broadphase = {end.tested - start.tested, end.culled - start.culled};
+    if (context_ == 0 || !options_.repair) {
+      const BroadphaseCounters end = engine.broadphase_counters();
+      slot.broadphase = {end.tested - start.tested, end.culled - start.culled};
+    }
     if (slot.frames.begin != slot.begin || slot.frames.count != slot.count) cut_core(slot);
   }
 
@@ -111,7 +117,11 @@ class ShardRunner {
     };
     if (has_core) {
       scratch.resize(static_cast<std::size_t>(core_last - core_first));
+      const BroadphaseCounters start = engine.broadphase_counters();
       engine.check(skel, core_rotations(), scratch, slot.hits_before);
+      const BroadphaseCounters end = engine.broadphase_counters();
+      slot.broadphase.tested += end.tested - start.tested;
+      slot.broadphase.culled += end.culled - start.culled;
     }
     std::vector<std::int64_t>& ignored = scratch_hits_[tbb::this_task_arena::current_thread_index()];
     ignored.resize(slot.hits_after.size());
@@ -149,10 +159,21 @@ class ShardRunner {
       std::vector<std::vector<std::int64_t>>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
 };
 
+// hashes the core frames as read, before compute changes them
+void hash_core_frames(ShardSlot& slot, int joints) {
+  const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+  const std::size_t skip = static_cast<std::size_t>(slot.begin - slot.frames.begin);
+  slot.frame_hash.resize(static_cast<std::size_t>(slot.count));
+  for (std::size_t f = 0; f < slot.frame_hash.size(); ++f)
+    slot.frame_hash[f] = InputChecksum::frame_hash(slot.frames.local_rotation.data() + (skip + f) * per_frame, joints,
+                                                   slot.frames.root_translation.data() + (skip + f) * 3);
+}
+
 }  // namespace
 
 int context_frames(const Params& params) {
-  return params.method == Method::separate ? params.falloff_frames : 0;
+  // the falloff reaches falloff_frames frames, the smoothing pass after it kSmoothingRadius more
+  return params.method == Method::separate && params.falloff_frames > 0 ? params.falloff_frames + kSmoothingRadius : 0;
 }
 
 std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params) {
@@ -248,10 +269,10 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     const std::int64_t read_end = std::min(total_frames, slot.begin + slot.count + context);
     source.read(read_begin, read_end - read_begin, slot.frames);
     slot.frames.begin = read_begin;
-    checksum.add_frames(slot.frames, slot.begin - read_begin, slot.count, header.num_joints());
     return &slot;
   };
   auto compute_stage = [&](ShardSlot* slot) -> ShardSlot* {
+    hash_core_frames(*slot, header.num_joints());
     runner.compute(*slot);
     return slot;
   };
@@ -260,6 +281,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     const FrameBlock& block = cut ? slot->core : slot->frames;
     const std::vector<FrameStats>& stats = cut ? slot->core_stats : slot->stats;
     sink.write(block, stats);
+    for (const std::uint64_t h : slot->frame_hash) checksum.add_frame_hash(h);
     segments.for_each(slot->begin, slot->count, [&](std::int64_t first, std::int64_t n, int clip) {
       for (std::int64_t f = first; f < first + n; ++f) {
         const FrameStats& s = stats[static_cast<std::size_t>(f - slot->begin)];

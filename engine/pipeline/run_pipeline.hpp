@@ -34,7 +34,7 @@ RunSummary run_pipeline(FrameSource& source, FrameSink& sink, const Params& para
 // skeleton's pair tables so that pair indices mean the same pair in every clip.
 std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params);
 
-// Frames of temporal context a method needs on each side of a shard (0 for seed).
+// Frames of temporal context a repair method needs on each side of a shard (0 for seed; detection needs none).
 int context_frames(const Params& params);
 
 }  // namespace declash::engine

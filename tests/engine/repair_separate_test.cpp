@@ -167,7 +167,12 @@ TEST(RepairSeparate, StepsDoNotDependOnUnits) {
   const Repair b = run_engine(mm, p_mm, input, 32);
   double largest = 0.0;
   for (std::size_t f = 0; f < a.stats.size(); ++f) {
-    EXPECT_EQ(b.stats[f].after.total, 0.0f) << "frame " << f;
+    // same outcome at both scales: same status, same steps, and E = 0 wherever repaired
+    EXPECT_EQ(b.stats[f].status, a.stats[f].status) << "frame " << f;
+    EXPECT_EQ(b.stats[f].steps, a.stats[f].steps) << "frame " << f;
+    if (a.stats[f].status == FrameStatus::repaired) {
+      EXPECT_EQ(b.stats[f].after.total, 0.0f) << "frame " << f;
+    }
     largest = std::max(largest, double(largest_rotation_change(&a.output[f * 96], &b.output[f * 96], 24)));
   }
   // float rounding differs at the two scales; a unit-dependent step would differ by far more

@@ -195,11 +195,11 @@ inline ProcessResult run_declash(const std::vector<std::string>& args, const Pro
   return result;
 }
 
-// Tests of known, reported bugs in files this suite does not own skip (naming the bug) unless
-// DECLASH_RUN_KNOWN_BUGS=1, so that they document the bug without breaking CI before the fix.
+// The bugs these tests found are fixed, so they are enforced; DECLASH_RUN_KNOWN_BUGS=0 turns them back
+// into skips that name the bug (for bisecting an older tree).
 inline bool run_known_bugs() {
   const char* value = std::getenv("DECLASH_RUN_KNOWN_BUGS");
-  return value != nullptr && std::string(value) == "1";
+  return value == nullptr || std::string(value) != "0";
 }
 
 // True when the child exited by itself (no signal, no timeout) with one of the given codes.

@@ -39,6 +39,20 @@ TEST(FuzzRegressions, Hdf5RegressionsOpenOrAreRefused) {
   }
 }
 
+// Inputs on which libhdf5 loops: replayed through the binary with a deadline. declash must give up
+// with exit 65 naming the file (a corrupt file), not spin.
+TEST(FuzzRegressions, Hdf5HangsAreRefusedWithinDeadline) {
+  for (const fs::path& file : files_in(kFuzzDir / "regressions" / "hdf5-hangs")) {
+    SCOPED_TRACE(file.string());
+    const ProcessResult r = run_declash({"info", file.string()}, timeout_after(10));
+    if (r.timed_out && !run_known_bugs()) {
+      GTEST_SKIP() << "known bug: declash info spins in libhdf5 (H5C_protect) on " << file.string();
+    }
+    EXPECT_TRUE(exited_with(r, {65})) << r.describe();
+    EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+  }
+}
+
 // The seeds are valid files: if the target refused them, the fuzzer would never get past the parser.
 TEST(FuzzRegressions, BvhSeedCorpusIsAccepted) {
   const std::vector<fs::path> seeds = files_in(kFuzzDir / "corpus" / "bvh");

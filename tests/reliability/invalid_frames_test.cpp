@@ -41,7 +41,7 @@ class InvalidFrames : public ::testing::Test {
                                          "--colliding", "0.5", "--chunk-frames", "16", "-q"});
     ASSERT_TRUE(exited_with(r, {0})) << r.describe();
     base_out_ = (dir_ / "base-out.h5").string();
-    const ProcessResult b = run_declash({"repair", base_, "-o", base_out_, "-q"});
+    const ProcessResult b = run_declash({"repair", base_, "-o", base_out_, "--method", "seed", "-q"});
     ASSERT_TRUE(exited_with(b, {0})) << b.describe();
   }
 
@@ -102,7 +102,7 @@ TEST_F(InvalidFrames, BadQuaternionsAreMarkedInvalidAndPassedThroughWithoutSprea
 
   const std::string output = (dir_ / "bad-out.h5").string();
   const std::string json = (dir_ / "bad-out.json").string();
-  const ProcessResult r = run_declash({"repair", input, "-o", output, "--json", json, "-q"});
+  const ProcessResult r = run_declash({"repair", input, "-o", output, "--json", json, "--method", "seed", "-q"});
   ASSERT_TRUE(exited_with(r, {0})) << r.describe();
 
   const H5Edit out(output, false);

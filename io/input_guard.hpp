@@ -1,0 +1,42 @@
+#pragma once
+// What the process is doing with files right now, for cli's last-resort crash and hang reports.
+// libhdf5 (1.10.8 in Debian 12) can crash or spin on some corrupt files; the reader marks the spans
+// where the library parses an input file, and the writer registers its temporary output, so that a
+// signal handler or watchdog in cli/ can name the file, remove the temporary and exit with 65 instead
+// of dying with SIGSEGV. Everything here is lock-free and safe to read from a signal handler.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+namespace declash::io {
+
+struct InputGuardState {
+  std::atomic<const char*> parsing_path{nullptr};   // input being parsed by libhdf5, or null
+  std::atomic<std::int64_t> opening_since_ms{0};    // steady-clock ms when opening began, 0 when not opening
+  char temporary[4096] = {};                        // the writer's temporary output, "" when none
+  std::atomic<bool> has_temporary{false};
+};
+InputGuardState& input_guard_state();
+
+// Marks a span in which libhdf5 parses `path` (which must outlive the scope). Scopes do not nest.
+class ParsingInput {
+ public:
+  ParsingInput(const std::string& path, bool opening);
+  ~ParsingInput();
+  ParsingInput(const ParsingInput&) = delete;
+  ParsingInput& operator=(const ParsingInput&) = delete;
+};
+
+void register_temporary_output(const std::string& path);
+void unregister_temporary_output();
+
+}  // namespace declash::io
+
+namespace declash::io {
+
+// Call once before any other HDF5 use: stops libhdf5 from running its own clean-up at exit, which
+// crashes after a failed close (a full disk or a size limit); the OS reclaims everything anyway.
+void prepare_hdf5_library();
+
+}  // namespace declash::io

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Issue 7 table: runs `declash repair` with --method seed and --method separate on the same corpora and
+# prints, per corpus and method, the share of colliding frames left within 0.1 mm / 1 mm / at E = 0,
+# the median and largest joint rotation change, the jitter added and colliding frames per second.
+# Never pass/fail: it prints numbers for perf/RESULTS.md and the README.
+#
+# usage: perf/compare_methods.sh [DECLASH_BINARY] [WORK_DIR]
+#   FRAMES (default 100000) sets the size of the generated corpora; THREADS (default 2) the workers;
+#   EXTRA is passed to both repairs (e.g. EXTRA="--margin 1e-4"); the real BVH corpora are repaired and
+#   compared with --exclude-rest-overlaps as well (their skeletons carry zero-length and overlapping
+#   bones: without it every frame "collides" in pairs that no rotation can separate).
+set -euo pipefail
+
+here="$(cd "$(dirname "$0")" && pwd)"
+declash="${1:-$here/../build/release/cli/declash}"
+work="${2:-$(mktemp -d)}"
+frames="${FRAMES:-100000}"
+threads="${THREADS:-2}"
+extra="${EXTRA:-}"
+real="$here/../../shared/datasets/real"
+mkdir -p "$work"
+
+# corpora: generated at 10 % and 50 % colliding, and the real BVH folders (one topology each)
+corpora=()
+"$declash" generate -o "$work/gen10.h5" --frames "$frames" --colliding 0.1 -q && corpora+=(gen10)
+"$declash" generate -o "$work/gen50.h5" --frames "$frames" --colliding 0.5 -q && corpora+=(gen50)
+import_bvh() {  # name folder unit
+  if [ -d "$2" ] && "$declash" import bvh "$2" -o "$work/$1.h5" --unit "$3" >/dev/null; then corpora+=("$1"); fi
+}
+import_bvh bandai "$real/bandai" cm
+import_bvh cmu "$real/cmu" 0.056
+import_bvh xia "$real/xia" 0.056
+import_bvh pymo "$real/pymo" in
+
+# one JSON field of a flat JSON file
+field() { awk -v key="\"$2\":" '$1 == key { v = $2; sub(/,$/, "", v); print v; exit }' "$1"; }
+
+printf '| corpus | method | colliding | within 0.1 mm | within 1 mm | E = 0 | median rot. change (rad) | max rot. change (rad) | jitter added | colliding frames/s |\n'
+printf '| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n'
+for c in "${corpora[@]}"; do
+  rest=""
+  case "$c" in gen*) ;; *) rest="--exclude-rest-overlaps" ;; esac
+  for m in seed separate; do
+    # shellcheck disable=SC2086
+    "$declash" repair "$work/$c.h5" -o "$work/${c}_$m.h5" --method "$m" --threads "$threads" --json "$work/${c}_$m.json" -q $rest $extra
+    "$declash" compare "$work/$c.h5" "$work/${c}_$m.h5" --json "$work/${c}_$m.cmp.json" -q $rest
+    r="$work/${c}_$m.json"; k="$work/${c}_$m.cmp.json"
+    awk -v c="$c" -v m="$m" -v n="$(field "$k" colliding_frames_before)" -v a="$(field "$k" colliding_within_0p1mm)" \
+        -v b="$(field "$k" colliding_within_1mm)" -v z="$(field "$k" colliding_at_zero_energy)" \
+        -v med="$(field "$k" median_rotation_change)" -v mx="$(field "$k" max_rotation_change)" \
+        -v j="$(field "$k" jitter_added)" -v s="$(field "$r" seconds)" 'BEGIN {
+      p = n > 0 ? 100 / n : 0
+      printf "| %s | %s | %d | %.2f %% | %.2f %% | %.2f %% | %.5f | %.4f | %+.2f %% | %.0f |\n",
+             c, m, n, a * p, b * p, z * p, med, mx, 100 * j, (s > 0 ? n / s : 0) }'
+  done
+done
