@@ -137,18 +137,31 @@ void repair_seed(const BatchModel& model, BatchState& state) {
   }
 }
 
+// lane l of one joint: q, and d = the tangent part of q0 - q at q (q unit)
+struct TangentDeviation {
+  float qw, qx, qy, qz, dw, dx, dy, dz;
+};
+inline TangentDeviation tangent_deviation(const float* __restrict q, const float* __restrict q0, std::size_t l,
+                                          std::size_t n) {
+  TangentDeviation t{q[l], q[n + l], q[2 * n + l], q[3 * n + l], 0.0f, 0.0f, 0.0f, 0.0f};
+  t.dw = q0[l] - t.qw;
+  t.dx = q0[n + l] - t.qx;
+  t.dy = q0[2 * n + l] - t.qy;
+  t.dz = q0[3 * n + l] - t.qz;
+  const float along = t.qw * t.dw + t.qx * t.dx + t.qy * t.dy + t.qz * t.dz;
+  t.dw -= along * t.qw;
+  t.dx -= along * t.qx;
+  t.dy -= along * t.qy;
+  t.dz -= along * t.qz;
+  return t;
+}
+
 // sums over one joint of |g|^2, d.g and |d|^2, with d the tangent part of q0 - q at q (q unit)
 void deviation_sums(const float* __restrict q, const float* __restrict q0, const float* __restrict g,
                     float* __restrict gg, float* __restrict gd, float* __restrict dd, std::size_t n) {
   #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
   for (std::size_t l = 0; l < n; ++l) {
-    const float qw = q[l], qx = q[n + l], qy = q[2 * n + l], qz = q[3 * n + l];
-    float dw = q0[l] - qw, dx = q0[n + l] - qx, dy = q0[2 * n + l] - qy, dz = q0[3 * n + l] - qz;
-    const float along = qw * dw + qx * dx + qy * dy + qz * dz;
-    dw -= along * qw;
-    dx -= along * qx;
-    dy -= along * qy;
-    dz -= along * qz;
+    const auto [qw, qx, qy, qz, dw, dx, dy, dz] = tangent_deviation(q, q0, l, n);
     const float gw = g[l], gx = g[n + l], gy = g[2 * n + l], gz = g[3 * n + l];
     gg[l] += gw * gw + gx * gx + gy * gy + gz * gz;
     gd[l] += gw * dw + gx * dx + gy * dy + gz * dz;
@@ -185,13 +198,7 @@ void separate_step_joint(float* __restrict q, const float* __restrict q0, const 
                          std::size_t n) {
   #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
   for (std::size_t l = 0; l < n; ++l) {
-    const float qw = q[l], qx = q[n + l], qy = q[2 * n + l], qz = q[3 * n + l];
-    float dw = q0[l] - qw, dx = q0[n + l] - qx, dy = q0[2 * n + l] - qy, dz = q0[3 * n + l] - qz;
-    const float along = qw * dw + qx * dx + qy * dy + qz * dz;
-    dw -= along * qw;
-    dx -= along * qx;
-    dy -= along * qy;
-    dz -= along * qz;
+    const auto [qw, qx, qy, qz, dw, dx, dy, dz] = tangent_deviation(q, q0, l, n);
     const float a = cg[l], b = cd[l];
     const float w = qw + (a * g[l] + b * dw);
     const float x = qx + (a * g[n + l] + b * dx);
