@@ -45,15 +45,22 @@ inline void store4(float* p, Float4 v) { __builtin_memcpy(p, &v, sizeof(v)); }
 
 // 4x4 transpose in place: rows r[0..3] become columns (r[i][k] <-> r[k][i])
 inline void transpose4(Float4 r[4]) {
+  // GCC spells a two-input shuffle __builtin_shuffle(a, b, mask), clang __builtin_shufflevector(a, b, i...)
+#if defined(__clang__)
+#define DECLASH_SHUFFLE(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#else
   using Int4 = std::int32_t __attribute__((vector_size(16)));
-  const Float4 lo01 = __builtin_shuffle(r[0], r[1], Int4{0, 4, 1, 5});  // r00 r10 r01 r11
-  const Float4 lo23 = __builtin_shuffle(r[2], r[3], Int4{0, 4, 1, 5});  // r20 r30 r21 r31
-  const Float4 hi01 = __builtin_shuffle(r[0], r[1], Int4{2, 6, 3, 7});  // r02 r12 r03 r13
-  const Float4 hi23 = __builtin_shuffle(r[2], r[3], Int4{2, 6, 3, 7});  // r22 r32 r23 r33
-  r[0] = __builtin_shuffle(lo01, lo23, Int4{0, 1, 4, 5});
-  r[1] = __builtin_shuffle(lo01, lo23, Int4{2, 3, 6, 7});
-  r[2] = __builtin_shuffle(hi01, hi23, Int4{0, 1, 4, 5});
-  r[3] = __builtin_shuffle(hi01, hi23, Int4{2, 3, 6, 7});
+#define DECLASH_SHUFFLE(a, b, i, j, k, l) __builtin_shuffle(a, b, Int4{i, j, k, l})
+#endif
+  const Float4 lo01 = DECLASH_SHUFFLE(r[0], r[1], 0, 4, 1, 5);  // r00 r10 r01 r11
+  const Float4 lo23 = DECLASH_SHUFFLE(r[2], r[3], 0, 4, 1, 5);  // r20 r30 r21 r31
+  const Float4 hi01 = DECLASH_SHUFFLE(r[0], r[1], 2, 6, 3, 7);  // r02 r12 r03 r13
+  const Float4 hi23 = DECLASH_SHUFFLE(r[2], r[3], 2, 6, 3, 7);  // r22 r32 r23 r33
+  r[0] = DECLASH_SHUFFLE(lo01, lo23, 0, 1, 4, 5);
+  r[1] = DECLASH_SHUFFLE(lo01, lo23, 2, 3, 6, 7);
+  r[2] = DECLASH_SHUFFLE(hi01, hi23, 0, 1, 4, 5);
+  r[3] = DECLASH_SHUFFLE(hi01, hi23, 2, 3, 6, 7);
+#undef DECLASH_SHUFFLE
 }
 
 }  // namespace declash::engine::DECLASH_KERNEL_NS
