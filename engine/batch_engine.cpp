@@ -90,7 +90,7 @@ struct BatchEngine::State {
   void detect_batch(const BatchModel& m, std::int64_t* pair_hits) {
     BatchState& s = detect.state();
     kernels.forward_kinematics(m, s);
-    kernels.cull_capsule_pairs(m, s, s.valid, true);
+    kernels.cull_pairs(m, s, s.valid, true);
     kernels.energy(m, s, pair_hits);
   }
 
@@ -152,7 +152,7 @@ struct BatchEngine::State {
       if (count == 0) break;
       kernels.gather(m, s, rotations.data(), check_queue.data(), count);
       kernels.forward_kinematics(m, s);
-      kernels.cull_capsule_pairs(m, s, s.valid, false);
+      kernels.cull_pairs(m, s, s.valid, false);
       kernels.energy(m, s, nullptr);
       for (int l = 0; l < count; ++l) {
         const std::size_t frame = static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)]);

@@ -18,7 +18,7 @@ void scatter_frames(const BatchModel& model, const BatchState& state, float* rot
 void forward_kinematics(const BatchModel& model, BatchState& state);
 
 // engine/broadphase_batch.cpp
-void cull_capsule_pairs(const BatchModel& model, BatchState& state, const std::int32_t* weight, bool count);
+void cull_pairs(const BatchModel& model, BatchState& state, const std::int32_t* weight, bool count);
 
 // engine/energy_batch.cpp
 void energy(const BatchModel& model, BatchState& state, std::int64_t* pair_hits);

@@ -133,16 +133,21 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   const std::size_t chunks = n / kChunkLanes;
 
   // per-joint columns, then per-lane columns
-  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4, 4, 4};
+  const auto spheres = static_cast<std::size_t>(max_sphere_pairs(max_joints));
+  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4, 4};
   Carver<float> floats(floats_);
   for (std::size_t c : joint_columns) floats.plan(joints * c * n);
   for (int k = 0; k < 4; ++k) floats.plan(n);
   floats.plan(5 * n);
+  floats.plan(3 * joints * 6 * (chunks + 1));
   floats.allocate();
   Carver<std::int32_t> ints(ints_);
   for (int k = 0; k < 6; ++k) ints.plan(n);
+  ints.plan(spheres + 1);
+  ints.plan(capsules + 1);
   ints.allocate();
   Carver<std::uint8_t> bytes(bytes_);
+  bytes.plan(spheres * chunks + 1);
   bytes.plan(capsules * chunks + 1);
   bytes.allocate();
 
@@ -154,7 +159,6 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   state_.force = floats.take(joints * 3 * n);
   state_.moment = floats.take(joints * 3 * n);
   state_.gradient = floats.take(joints * 4 * n);
-  state_.bone_bound = floats.take(joints * 4 * n);
   state_.origin_q = floats.take(joints * 4 * n);
   state_.accepted_q = floats.take(joints * 4 * n);
   state_.energy_sphere = floats.take(n);
@@ -162,12 +166,16 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   state_.energy_total = floats.take(n);
   state_.penetration = floats.take(n);
   state_.lane_sum = floats.take(5 * n);
+  state_.pair_box = floats.take(3 * joints * 6 * (chunks + 1));
   state_.valid = ints.take(n);
   state_.renormalized = ints.take(n);
   state_.active = ints.take(n);
   state_.steps = ints.take(n);
   state_.moving = ints.take(n);
   state_.reverting = ints.take(n);
+  state_.live_sphere_pairs = ints.take(spheres + 1);
+  state_.live_capsule_pairs = ints.take(capsules + 1);
+  state_.sphere_live = bytes.take(spheres * chunks + 1);
   state_.capsule_live = bytes.take(capsules * chunks + 1);
   state_.max_capsule_pairs = static_cast<int>(capsules);
 }

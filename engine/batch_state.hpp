@@ -67,7 +67,6 @@ struct BatchState {
   float* force = nullptr;          // [J][3][lanes] dE/dx_j, then subtree sums F_j
   float* moment = nullptr;         // [J][3][lanes] subtree sums M_j = sum x_d x f_d
   float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
-  float* bone_bound = nullptr;     // [J][4][lanes] bounding sphere of bone j: centre xyz, radius
   float* origin_q = nullptr;       // [J][4][lanes] method separate: local_q as the repair found it
   float* accepted_q = nullptr;     // [J][4][lanes] method separate: the last accepted iterate
   float* lane_sum = nullptr;       // [5][lanes] method separate: per-lane sums and line-search state
@@ -84,10 +83,17 @@ struct BatchState {
   std::int32_t* moving = nullptr;       // [lanes] method separate: the lane steps this round
   std::int32_t* reverting = nullptr;    // [lanes] method separate: the lane's last step was rejected
 
-  std::uint8_t* capsule_live = nullptr; // [C][lanes / kChunkLanes] 1 when some weighted lane survives
+  // broadphase (engine/broadphase_batch.cpp): boxes, then which pairs may penetrate on which chunk
+  float* pair_box = nullptr;            // [3][J][6][lanes / kChunkLanes + 1] joint, sphere and bone boxes
+  std::uint8_t* sphere_live = nullptr;  // [S][lanes / kChunkLanes] 1 when the pair's boxes overlap there
+  std::uint8_t* capsule_live = nullptr; // [C][lanes / kChunkLanes]
+  std::int32_t* live_sphere_pairs = nullptr;   // [S] pairs with a live chunk, in table order
+  std::int32_t* live_capsule_pairs = nullptr;  // [C]
+  int num_live_sphere_pairs = 0;
+  int num_live_capsule_pairs = 0;
   int max_capsule_pairs = 0;
 
-  // broadphase pair-frames over weighted lanes, accumulated by cull_capsule_pairs when counting
+  // broadphase pair-frames over weighted lanes, accumulated by cull_pairs when counting
   std::int64_t pairs_tested = 0;
   std::int64_t pairs_culled = 0;
 };
@@ -146,10 +152,11 @@ struct BatchKernels {
                   int count);
   // world_rotation and world_position from local_q.
   void (*forward_kinematics)(const BatchModel&, BatchState&);
-  // Bone bounding spheres and capsule_live from world_position, weighted by weight (valid or active);
-  // adds the weighted pair-frames to pairs_tested / pairs_culled when count is true.
-  void (*cull_capsule_pairs)(const BatchModel&, BatchState&, const std::int32_t* weight, bool count);
-  // Energies and penetration from world_position and capsule_live; pair_hits (nullable, [S + C]) gets
+  // Sphere and capsule pairs that may penetrate, per chunk, from world_position over the lanes with
+  // nonzero weight (valid or active); when count is true, adds the weighted capsule pair-frames whose
+  // boxes overlap in that frame to pairs_tested, the rest to pairs_culled.
+  void (*cull_pairs)(const BatchModel&, BatchState&, const std::int32_t* weight, bool count);
+  // Energies and penetration from world_position on the pairs and chunks cull_pairs kept; pair_hits (nullable, [S + C]) gets
   // +1 per valid lane where the pair penetrates.
   void (*energy)(const BatchModel&, BatchState&, std::int64_t* pair_hits);
   // Energies, then force / moment / gradient for every lane.

@@ -14,9 +14,8 @@
 //   F_k = sum f_d,  M_k = sum x_d x f_d,  tau_k = M_k - x_k x F_k,
 //   g_k = (2 / |q_k|) u_k (x) (0, R_k^T tau_k),  u_k = q_k / |q_k|,  g_k -= (u_k . g_k) u_k.
 //
-// Pair-level skipping: a sphere pair is evaluated on a chunk of kChunkLanes lanes only when some lane's
-// squared distance is within reach (no sqrt needed to rule a chunk out), and a sphere or capsule pair
-// adds forces for a chunk only when some lane of it penetrates. A skipped lane's energy term and force
+// Pair-level skipping: a pair is evaluated only on the chunks of kChunkLanes lanes that the broadphase
+// kept (engine/broadphase_batch.cpp), and adds forces for a chunk only when some lane of it penetrates. A skipped lane's energy term and force
 // are exactly +0, so skipping never changes a bit of any result.
 //
 // Vectorisation (GCC 12, -O3, -fopt-info-vec-optimized): sphere_chunk, sphere_push, capsule_chunk,
@@ -35,18 +34,6 @@ constexpr std::size_t kChunk = static_cast<std::size_t>(kChunkLanes);
 constexpr float kTiny = std::numeric_limits<float>::min();
 // engine/segment_distance.hpp's parallel_epsilon<float>()
 constexpr float kParallelEpsilon = 64.0f * std::numeric_limits<float>::epsilon() * std::numeric_limits<float>::epsilon();
-
-// lanes of one chunk where a sphere pair may penetrate: |x_i - x_j|^2 < reach^2 with a relative slack
-// that covers the rounding of reach^2, so a lane outside it has sqrt(d2) >= reach and pen = +0 exactly
-int sphere_candidates(const float* __restrict xi, const float* __restrict xj, std::size_t n, float reach2) {
-  int candidates = 0;
-  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
-  for (std::size_t l = 0; l < kChunk; ++l) {
-    const float dx = xi[l] - xj[l], dy = xi[n + l] - xj[n + l], dz = xi[2 * n + l] - xj[2 * n + l];
-    candidates += (dx * dx + dy * dy + dz * dz) < reach2 ? 1 : 0;
-  }
-  return candidates;
-}
 
 // sphere pair on one chunk: energy, deepest penetration, hits; returns how many lanes penetrate
 int sphere_chunk(const float* __restrict xi, const float* __restrict xj, std::size_t n, float reach,
@@ -186,16 +173,16 @@ void pair_terms(const BatchModel& model, BatchState& state, std::int64_t* pair_h
   float* force = state.force;
   auto column = [n](auto* base, std::int32_t joint) { return base + static_cast<std::size_t>(joint) * 3 * n; };
 
-  // spheres
-  for (int k = 0; k < model.num_sphere_pairs; ++k) {
+  // spheres, on the chunks the broadphase kept
+  for (int live_k = 0; live_k < state.num_live_sphere_pairs; ++live_k) {
+    const int k = state.live_sphere_pairs[live_k];
     const float reach = model.sphere_reach[k];
-    const float reach2 = reach * reach * 1.0001f;
     const std::int32_t i = model.sphere_i[k], j = model.sphere_j[k];
+    const std::uint8_t* live = state.sphere_live + static_cast<std::size_t>(k) * chunks;
     int hits = 0;
     for (std::size_t ch = 0; ch < chunks; ++ch) {
+      if (!live[ch]) continue;
       const std::size_t base = ch * kChunk;
-      // no lane within reach: every pen is +0, which would change no sum, maximum or force
-      if (sphere_candidates(column(x, i) + base, column(x, j) + base, n, reach2) == 0) continue;
       const int penetrating = sphere_chunk(column(x, i) + base, column(x, j) + base, n, reach, state.valid + base,
                                            state.energy_sphere + base, state.penetration + base, hits);
       if (kForces && penetrating > 0)
@@ -207,7 +194,8 @@ void pair_terms(const BatchModel& model, BatchState& state, std::int64_t* pair_h
 
   // capsules, on the chunks the broadphase kept
   CapsuleChunk closest;
-  for (int k = 0; k < model.num_capsule_pairs; ++k) {
+  for (int live_k = 0; live_k < state.num_live_capsule_pairs; ++live_k) {
+    const int k = state.live_capsule_pairs[live_k];
     const float reach = model.capsule_reach[k];
     const std::int32_t m = model.capsule_m[k], mn = model.capsule_n[k];
     const std::int32_t pm = model.joint_parent[m], pn = model.joint_parent[mn];

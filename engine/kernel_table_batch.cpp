@@ -11,7 +11,7 @@ const BatchKernels& DECLASH_KERNEL_TABLE() {
       &DECLASH_KERNEL_NS::gather_frames,
       &DECLASH_KERNEL_NS::scatter_frames,
       &DECLASH_KERNEL_NS::forward_kinematics,
-      &DECLASH_KERNEL_NS::cull_capsule_pairs,
+      &DECLASH_KERNEL_NS::cull_pairs,
       &DECLASH_KERNEL_NS::energy,
       &DECLASH_KERNEL_NS::energy_gradient,
       &DECLASH_KERNEL_NS::repair,

@@ -126,7 +126,7 @@ void repair_seed(const BatchModel& model, BatchState& state) {
   }
   for (int step = 0; step < model.steps; ++step) {
     forward_kinematics(model, state);
-    cull_capsule_pairs(model, state, state.active, false);
+    cull_pairs(model, state, state.active, false);
     energy_gradient(model, state);
     if (update_mask(state.energy_total, state.active, n) == 0) break;
     for (int j = 1; j < model.num_joints; ++j) {
@@ -255,7 +255,7 @@ void repair_separate(const BatchModel& model, BatchState& state) {
   // the last round only evaluates (and reverts) the last step taken
   for (int step = 0; step <= model.steps; ++step) {
     forward_kinematics(inflated, state);
-    cull_capsule_pairs(inflated, state, state.active, false);
+    cull_pairs(inflated, state, state.active, false);
     energy_gradient(inflated, state);
     // a lane that clears every reach by margin / 2 is done, at this very iterate
     update_mask_penetration(state.penetration, threshold, state.active, n);
@@ -289,7 +289,7 @@ void repair(const BatchModel& model, BatchState& state, Method method, std::int6
   }
   // final energies of the frames as they will be written, over every valid lane
   forward_kinematics(model, state);
-  cull_capsule_pairs(model, state, state.valid, false);
+  cull_pairs(model, state, state.valid, false);
   energy(model, state, pair_hits);
 }
 

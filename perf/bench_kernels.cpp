@@ -44,7 +44,7 @@ using datasets::SkeletonKind;
 using engine::scalar::Quat;
 using engine::scalar::Vec3;
 
-constexpr int kBatchFrames = 256;          // the pipeline's default B
+constexpr int kBatchFrames = 64;           // the pipeline's default B (PipelineOptions::batch_frames)
 constexpr std::int64_t kCorpusFrames = 8192;
 constexpr std::uint64_t kSeed = 20240605;  // fixed: every run benchmarks the same frames
 // visiting frames with a prime stride spreads any short run over every clip and collision window
@@ -121,13 +121,14 @@ struct Batches {
       index.emplace_back(static_cast<std::size_t>(kBatchFrames));
       for (int l = 0; l < kBatchFrames; ++l) {
         const auto k = static_cast<std::int64_t>(b) * kBatchFrames + l;
-        const std::int64_t pick = frames ? (*frames)[static_cast<std::size_t>((k * kStride) % std::ssize(*frames))]
-                                         : (k * kStride) % c.frames;
+        // consecutive frames (or consecutive listed frames), as the pipeline batches them: the broadphase
+        // relies on a body moving little between neighbouring frames
+        const std::int64_t pick = frames ? (*frames)[static_cast<std::size_t>(k % std::ssize(*frames))] : k % c.frames;
         index.back()[static_cast<std::size_t>(l)] = pick;
       }
       kernels.gather(model, s, c.rotation.data(), index.back().data(), kBatchFrames);
       kernels.forward_kinematics(model, s);
-      kernels.cull_capsule_pairs(model, s, s.valid, false);
+      kernels.cull_pairs(model, s, s.valid, false);
     }
   }
   engine::BatchState& state(std::int64_t i) { return stores[static_cast<std::size_t>(i) % stores.size()]->state(); }
@@ -139,7 +140,7 @@ struct Batches {
   std::vector<std::vector<std::int64_t>> index;  // [batch][lane] corpus frame
 };
 
-constexpr int kBatchCount = 8;  // 2048 frames in flight: beyond L2, as a pipeline shard would be
+constexpr int kBatchCount = 32;  // 2048 frames in flight: beyond L2, as a pipeline shard would be
 
 // lane l of a batch's [joint][3][lanes] positions as a Vec3
 Vec3<float> lane_position(const engine::BatchState& s, int joint, int lane) {
@@ -235,18 +236,25 @@ void bm_fk_batched(benchmark::State& st, SkeletonKind kind, engine::Isa isa) {
 
 // ---- broadphase ---------------------------------------------------------------------------------
 
-// The scalar twin of cull_capsule_pairs: the same bounding spheres and slack, one frame at a time.
-// Returns the capsule pairs of the frame that survive.
-int scalar_cull(const engine::Skeleton& skel, const Vec3<float>* x, Vec3<float>* centre, float* radius) {
+// The scalar twin of cull_pairs, one frame at a time: the same boxes and slack over a single frame
+// (the batched kernel boxes a chunk of frames). Returns the capsule pairs of the frame that survive;
+// live (nullable, [C]) gets 1 for each.
+int scalar_cull(const engine::Skeleton& skel, const Vec3<float>* x, Vec3<float>* low, Vec3<float>* high,
+                std::uint8_t* live = nullptr) {
+  constexpr float kSlack = 1e-5f;
   for (int j = 1; j < skel.num_joints; ++j) {
     const int p = skel.joint_parent[j];
-    centre[j] = 0.5f * (x[p] + x[j]);
-    radius[j] = 0.5f * (x[j] - x[p]).norm() + skel.joint_radius[static_cast<std::size_t>(p)];
+    const float grow = skel.joint_radius[static_cast<std::size_t>(p)] + kSlack;
+    low[j] = x[p].cwiseMin(x[j]) - Vec3<float>::Constant(grow);
+    high[j] = x[p].cwiseMax(x[j]) + Vec3<float>::Constant(grow);
   }
   int survivors = 0;
-  for (const engine::BonePair& pair : skel.capsule_pairs) {
-    const float reach = (radius[pair.m] + radius[pair.n]) * 1.00001f + 1e-6f;
-    survivors += (centre[pair.m] - centre[pair.n]).squaredNorm() < reach * reach ? 1 : 0;
+  for (std::size_t k = 0; k < skel.capsule_pairs.size(); ++k) {
+    const engine::BonePair pair = skel.capsule_pairs[k];
+    const bool overlap = (low[pair.m].array() <= high[pair.n].array()).all() &&
+                         (low[pair.n].array() <= high[pair.m].array()).all();
+    survivors += overlap ? 1 : 0;
+    if (live) live[k] = overlap ? 1 : 0;
   }
   return survivors;
 }
@@ -254,13 +262,12 @@ int scalar_cull(const engine::Skeleton& skel, const Vec3<float>* x, Vec3<float>*
 void bm_broadphase_scalar(benchmark::State& st, SkeletonKind kind) {
   const Corpus& c = corpus(kind, false);
   const auto joints = static_cast<std::size_t>(c.joints());
-  std::vector<Vec3<float>> centre(joints);
-  std::vector<float> radius(joints);
+  std::vector<Vec3<float>> low(joints), high(joints);
   std::int64_t i = 0;
   std::int64_t survivors = 0;
   for (auto _ : st) {
     const auto f = static_cast<std::size_t>((i++ * kStride) % c.frames);
-    survivors += scalar_cull(c.skeleton, &c.position[f * joints], centre.data(), radius.data());
+    survivors += scalar_cull(c.skeleton, &c.position[f * joints], low.data(), high.data());
     benchmark::DoNotOptimize(survivors);
   }
   set_rates(st, st.iterations(), std::ssize(c.skeleton.capsule_pairs));
@@ -271,25 +278,27 @@ void bm_broadphase_scalar(benchmark::State& st, SkeletonKind kind) {
 void bm_broadphase_batched(benchmark::State& st, SkeletonKind kind, engine::Isa isa) {
   const Corpus& c = corpus(kind, false);
   Batches b(c, isa, nullptr, kBatchCount);
-  // guard: the batched survivors of one batch are exactly the scalar twin's
+  // guard: every pair-frame the scalar twin keeps lies in a chunk the batched kernel keeps
   {
     engine::BatchState& s = b.state(0);
-    s.pairs_tested = s.pairs_culled = 0;
-    b.kernels.cull_capsule_pairs(b.model, s, s.valid, true);
-    std::vector<Vec3<float>> centre(static_cast<std::size_t>(c.joints()));
-    std::vector<float> radius(static_cast<std::size_t>(c.joints()));
-    std::int64_t expected = 0;
+    b.kernels.cull_pairs(b.model, s, s.valid, false);
+    const auto joints = static_cast<std::size_t>(c.joints());
+    const std::size_t pairs = c.skeleton.capsule_pairs.size();
+    const std::size_t chunks = static_cast<std::size_t>(s.lanes / engine::kChunkLanes);
+    std::vector<Vec3<float>> low(joints), high(joints);
+    std::vector<std::uint8_t> live(pairs);
     for (int l = 0; l < kBatchFrames; ++l) {
       const auto f = static_cast<std::size_t>(b.index[0][static_cast<std::size_t>(l)]);
-      expected += scalar_cull(c.skeleton, &c.position[f * static_cast<std::size_t>(c.joints())], centre.data(),
-                              radius.data());
+      scalar_cull(c.skeleton, &c.position[f * joints], low.data(), high.data(), live.data());
+      for (std::size_t k = 0; k < pairs; ++k)
+        if (live[k] && !s.capsule_live[k * chunks + static_cast<std::size_t>(l / engine::kChunkLanes)])
+          st.SkipWithError("batched broadphase culled a pair-frame that the scalar twin keeps");
     }
-    if (expected != s.pairs_tested) st.SkipWithError("batched broadphase disagrees with the scalar twin");
   }
   std::int64_t i = 0;
   for (auto _ : st) {
     engine::BatchState& s = b.state(i++);
-    b.kernels.cull_capsule_pairs(b.model, s, s.valid, false);
+    b.kernels.cull_pairs(b.model, s, s.valid, false);
     benchmark::DoNotOptimize(s.capsule_live);
     benchmark::ClobberMemory();
   }
@@ -324,7 +333,7 @@ void bm_exact_batched(benchmark::State& st, SkeletonKind kind, engine::Isa isa) 
   engine::BatchModel model = store.bind(c.skeleton, c.params, false);
   model.num_sphere_pairs = 0;
   for (std::size_t k = 0; k < b.stores.size(); ++k)
-    b.kernels.cull_capsule_pairs(model, b.stores[k]->state(), b.stores[k]->state().valid, false);
+    b.kernels.cull_pairs(model, b.stores[k]->state(), b.stores[k]->state().valid, false);
   std::int64_t i = 0;
   for (auto _ : st) {
     engine::BatchState& s = b.state(i++);
@@ -386,7 +395,7 @@ void bm_gradient_batched(benchmark::State& st, SkeletonKind kind, engine::Isa is
   for (auto _ : st) {
     engine::BatchState& s = b.state(i++);
     b.kernels.forward_kinematics(b.model, s);
-    b.kernels.cull_capsule_pairs(b.model, s, s.valid, false);
+    b.kernels.cull_pairs(b.model, s, s.valid, false);
     b.kernels.energy_gradient(b.model, s);
     benchmark::DoNotOptimize(s.gradient);
     benchmark::ClobberMemory();
@@ -454,7 +463,7 @@ void bm_detect_batched(benchmark::State& st, SkeletonKind kind, engine::Isa isa)
   for (auto _ : st) {
     engine::BatchState& s = b.state(i++);
     b.kernels.forward_kinematics(b.model, s);
-    b.kernels.cull_capsule_pairs(b.model, s, s.valid, false);
+    b.kernels.cull_pairs(b.model, s, s.valid, false);
     b.kernels.energy(b.model, s, nullptr);
     benchmark::DoNotOptimize(s.energy_total);
     benchmark::ClobberMemory();

@@ -62,11 +62,27 @@ class InputChecksum {
     skeleton_.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
   }
 
-  // The hash of one frame's bytes (its J quaternions, then its root translation). Computed by the
-  // parallel stage, so the serial reader does not pay for hashing.
+  // The hash of one frame: FNV-1a over the 64-bit words of its J quaternions in four interleaved lanes
+  // (word i to lane i % 4, so four multiply chains run side by side instead of one), then the four
+  // lanes and the root translation folded by StreamHash. Computed by the parallel stage, so the serial
+  // reader does not pay for hashing.
   static std::uint64_t frame_hash(const float* rotation, int joints, const float* root_translation) {
+    constexpr std::uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
+    std::uint64_t lane[4] = {kBasis, kBasis ^ 1, kBasis ^ 2, kBasis ^ 3};
+    const std::size_t words = static_cast<std::size_t>(joints) * 2;  // 16 bytes per quaternion
+    std::size_t i = 0;
+    for (; i + 4 <= words; i += 4) {
+      std::uint64_t w[4];
+      std::memcpy(w, rotation + 2 * i, sizeof w);
+      for (std::size_t k = 0; k < 4; ++k) lane[k] = (lane[k] ^ w[k]) * kPrime;
+    }
+    for (; i < words; ++i) {
+      std::uint64_t w;
+      std::memcpy(&w, rotation + 2 * i, sizeof w);
+      lane[i % 4] = (lane[i % 4] ^ w) * kPrime;
+    }
     StreamHash h;
-    h.add_bytes(rotation, static_cast<std::size_t>(joints) * 4 * sizeof(float));
+    h.add_bytes(lane, sizeof lane);
     h.add_bytes(root_translation, 3 * sizeof(float));
     return h.value();
   }

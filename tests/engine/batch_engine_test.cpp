@@ -102,8 +102,10 @@ TEST(BatchEngine, ResultsIndependentOfBatchSize) {
   }
   const RunResult check_one = run_check(c, quick_params(), 1);
   for (int batch : {7, 64, 256}) expect_identical(check_one, run_check(c, quick_params(), batch), "check");
-  // pair-frame counters count valid frames, not lanes: the same for every batch size
-  EXPECT_EQ(check_one.counters.tested, run_check(c, quick_params(), 64).counters.tested);
+  // pair-frame counters count valid frames, not lanes or chunks: the same for every batch size
+  const RunResult check_64 = run_check(c, quick_params(), 64);
+  EXPECT_EQ(check_one.counters.tested, check_64.counters.tested);
+  EXPECT_EQ(check_one.counters.culled, check_64.counters.culled);
 }
 
 TEST(BatchEngine, IsaVariantsAgreeBitForBit) {

@@ -28,11 +28,11 @@ struct KernelHarness {
   }
   void fk() { kernels.forward_kinematics(model, state()); }
   void energy(std::int64_t* pair_hits = nullptr) {
-    kernels.cull_capsule_pairs(model, state(), state().valid, false);
+    kernels.cull_pairs(model, state(), state().valid, false);
     kernels.energy(model, state(), pair_hits);
   }
   void energy_gradient() {
-    kernels.cull_capsule_pairs(model, state(), state().valid, false);
+    kernels.cull_pairs(model, state(), state().valid, false);
     kernels.energy_gradient(model, state());
   }
   float position(int joint, int c, std::size_t f) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
 #include <random>
 
 #include "tests/engine/batch_fixtures.hpp"
@@ -11,44 +14,98 @@ using fixtures::KernelHarness;
 using fixtures::Quat;
 using fixtures::Vec3;
 
-// every capsule pair-frame that penetrates (double reference, all pairs tested) lies in a live chunk,
-// and live chunks are exactly those with a lane whose bounding spheres overlap (brute force in double)
+// Box gap of two point sets grown by their radii, in double: > 0 when the boxes are apart
+double box_gap(const std::vector<Vec3<double>>& a, double ra, const std::vector<Vec3<double>>& b, double rb) {
+  Vec3<double> alo = a[0], ahi = a[0], blo = b[0], bhi = b[0];
+  for (const auto& p : a) alo = alo.cwiseMin(p), ahi = ahi.cwiseMax(p);
+  for (const auto& p : b) blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
+  alo.array() -= ra, ahi.array() += ra, blo.array() -= rb, bhi.array() += rb;
+  return std::max((alo - bhi).maxCoeff(), (blo - ahi).maxCoeff());
+}
+
+// Every sphere and capsule pair-frame that penetrates (double reference, all pairs tested) lies in a
+// live chunk, and a chunk is live exactly when the pair's boxes over the chunk overlap (brute force in
+// double, away from float rounding of the 10 um slack). Frames come in runs of similar poses, as
+// consecutive frames of a motion do, so that the boxes cull.
 void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
   const Params params;
   const int frames = 96;
-  const auto poses = fixtures::mixed_frames(skel, params, rng, frames);
+  // runs of kChunkLanes frames around one base pose, every joint turned by up to ~0.03 rad
+  const auto bases = fixtures::mixed_frames(skel, params, rng, frames / kChunkLanes);
+  std::normal_distribution<float> jitter(0.0f, 0.015f);
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) {
+    poses.push_back(bases[static_cast<std::size_t>(f / kChunkLanes)]);
+    for (auto& q : poses.back()) {
+      const Quat<float> turn(1.0f, jitter(rng), jitter(rng), jitter(rng));
+      q = (q * turn).normalized();
+    }
+    // the kernels work root-relative (root rotation dropped); boxes, unlike energies, depend on it
+    poses.back()[0] = Quat<float>::Identity();
+  }
   KernelHarness h(skel, params, frames);
   h.gather(fixtures::to_wxyz(poses), frames);
   h.fk();
-  h.kernels.cull_capsule_pairs(h.model, h.state(), h.state().valid, true);
+  h.kernels.cull_pairs(h.model, h.state(), h.state().valid, true);
   const std::size_t chunks = h.lanes() / kChunkLanes;
   const std::size_t spheres = skel.sphere_pairs.size();
-  std::int64_t penetrating = 0, overlapping = 0;
+
+  std::vector<std::vector<Vec3<double>>> x(static_cast<std::size_t>(frames));
+  std::int64_t penetrating = 0;
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
     std::vector<Quat<double>> q = fixtures::cast_pose<double>(poses[f]);
-    std::vector<Vec3<double>> x(q.size());
+    x[f].resize(q.size());
     std::vector<Quat<double>> rot(q.size());
-    scalar::forward_kinematics<double>(skel, q.data(), Vec3<double>::Zero(), x.data(), rot.data());
+    scalar::forward_kinematics<double>(skel, q.data(), Vec3<double>::Zero(), x[f].data(), rot.data());
     std::vector<std::uint8_t> pen;
-    scalar::energy<double>(skel, params, x.data(), &pen);
+    scalar::energy<double>(skel, params, x[f].data(), &pen);
+    for (std::size_t k = 0; k < pen.size(); ++k) {
+      if (!pen[k]) continue;
+      ++penetrating;
+      const std::size_t ch = f / kChunkLanes;
+      const std::uint8_t live = k < spheres ? h.state().sphere_live[k * chunks + ch]
+                                            : h.state().capsule_live[(k - spheres) * chunks + ch];
+      EXPECT_EQ(live, 1u) << "frame " << f << " " << pair_name(skel, static_cast<int>(k));
+    }
+  }
+  constexpr double kSlack = 1e-5;
+  for (std::size_t ch = 0; ch < chunks; ++ch) {
+    const std::size_t first = ch * kChunkLanes, last = std::min<std::size_t>(first + kChunkLanes, frames);
+    auto points = [&](std::initializer_list<int> joints) {
+      std::vector<Vec3<double>> out;
+      for (std::size_t f = first; f < last; ++f)
+        for (int j : joints) out.push_back(x[f][static_cast<std::size_t>(j)]);
+      return out;
+    };
+    for (std::size_t k = 0; k < spheres; ++k) {
+      const int i = skel.sphere_pairs[k].i, j = skel.sphere_pairs[k].j;
+      const double gap = box_gap(points({i}), double(skel.joint_radius[static_cast<std::size_t>(i)]) + kSlack, points({j}),
+                                 double(skel.joint_radius[static_cast<std::size_t>(j)]) + kSlack);
+      const std::uint8_t live = h.state().sphere_live[k * chunks + ch];
+      if (std::abs(gap) > 1e-4) {
+        EXPECT_EQ(live, gap < 0 ? 1u : 0u) << "chunk " << ch << " sphere pair " << k;
+      }
+    }
     for (std::size_t k = 0; k < skel.capsule_pairs.size(); ++k) {
-      const std::size_t live = h.state().capsule_live[k * chunks + f / kChunkLanes];
-      if (pen[spheres + k]) {
-        ++penetrating;
-        EXPECT_EQ(live, 1u) << "frame " << f << " " << pair_name(skel, static_cast<int>(spheres + k));
-      }
-      // bounding spheres in double, with a margin on both sides of float rounding
       const int m = skel.capsule_pairs[k].m, n = skel.capsule_pairs[k].n;
-      const auto xm = x[static_cast<std::size_t>(m)], pm = x[static_cast<std::size_t>(skel.joint_parent[m])];
-      const auto xn = x[static_cast<std::size_t>(n)], pn = x[static_cast<std::size_t>(skel.joint_parent[n])];
-      const double gap = (0.5 * (xm + pm) - 0.5 * (xn + pn)).norm() - 0.5 * (xm - pm).norm() - 0.5 * (xn - pn).norm() -
-                         double(skel.capsule_radius(m)) - double(skel.capsule_radius(n));
-      if (gap < -1e-4) {
-        ++overlapping;
-        EXPECT_EQ(live, 1u) << "frame " << f << " pair " << k;
+      const double gap = box_gap(points({skel.joint_parent[m], m}), double(skel.capsule_radius(m)) + kSlack,
+                                 points({skel.joint_parent[n], n}), double(skel.capsule_radius(n)) + kSlack);
+      const std::uint8_t live = h.state().capsule_live[k * chunks + ch];
+      if (std::abs(gap) > 1e-4) {
+        EXPECT_EQ(live, gap < 0 ? 1u : 0u) << "chunk " << ch << " capsule pair " << k;
       }
+    }
+  }
+  // the counters are per frame: a pair-frame is tested when the pair's boxes over that frame overlap
+  std::int64_t frame_overlaps = 0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    for (const BonePair pair : skel.capsule_pairs) {
+      const int m = pair.m, n = pair.n;
+      const auto bone = [&](int b) { return std::vector<Vec3<double>>{x[f][static_cast<std::size_t>(skel.joint_parent[b])], x[f][static_cast<std::size_t>(b)]}; };
+      frame_overlaps += box_gap(bone(m), double(skel.capsule_radius(m)) + kSlack, bone(n),
+                                double(skel.capsule_radius(n)) + kSlack) < 0.0 ? 1 : 0;
     }
   }
   EXPECT_GT(penetrating, 10);
@@ -56,9 +113,8 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
   EXPECT_GT(h.state().pairs_culled, h.state().pairs_tested);
   EXPECT_EQ(h.state().pairs_tested + h.state().pairs_culled,
             static_cast<std::int64_t>(frames) * static_cast<std::int64_t>(skel.capsule_pairs.size()));
-  // the tested count is exactly the number of overlapping bounding-sphere pair-frames, up to lanes
-  // within float rounding of the bound
-  EXPECT_NEAR(double(h.state().pairs_tested), double(overlapping), 0.01 * double(overlapping) + 2.0);
+  // up to pair-frames within float rounding of touching boxes
+  EXPECT_NEAR(double(h.state().pairs_tested), double(frame_overlaps), 2.0);
 }
 
 TEST(BroadphaseBatch, BroadphaseFindsSameCandidatesAsAllPairs) {
@@ -74,7 +130,7 @@ TEST(BroadphaseBatch, ChunksWithoutSurvivorsAreSkippedAndPaddingIsNotCounted) {
   KernelHarness h(skel, Params{}, 40);
   h.gather(fixtures::to_wxyz(poses), 5);
   h.fk();
-  h.kernels.cull_capsule_pairs(h.model, h.state(), h.state().valid, true);
+  h.kernels.cull_pairs(h.model, h.state(), h.state().valid, true);
   const std::size_t chunks = h.lanes() / kChunkLanes;
   ASSERT_EQ(chunks, 3u);
   std::int64_t live_pairs = 0;

@@ -71,7 +71,7 @@ TEST(RepairSeparate, InflatedGradientMatchesCentralDifferences) {
   const std::vector<float> rotations = fixtures::to_wxyz(poses);
   k.gather(model, s, rotations.data(), nullptr, frames);
   k.forward_kinematics(model, s);
-  k.cull_capsule_pairs(model, s, s.valid, false);
+  k.cull_pairs(model, s, s.valid, false);
   k.energy_gradient(model, s);
   const std::size_t n = static_cast<std::size_t>(s.lanes);
 
