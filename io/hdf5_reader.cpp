@@ -322,6 +322,28 @@ FrameLayout read_layout(const Validator& v, hid_t dataset, const std::string& na
   return layout;
 }
 
+// Reopens a frame dataset with a chunk cache sized for reading it front to back in shards. Unfiltered:
+// no cache, so that libhdf5 reads chunks straight into our buffers (a cached copy costs a malloc, a
+// memcpy and, the first time, page faults per chunk). Filtered: room for four chunks (at least 1 MiB),
+// so that a chunk cut by a shard boundary is inflated once, without holding megabytes nobody rereads.
+void reopen_for_streaming(hid_t file, const char* name, const std::string& path, Handle& dataset) {
+  const std::string where = path + ":" + name;
+  const Handle dcpl = h5::check_handle(H5Dget_create_plist(dataset.get()), ErrorKind::bad_data, where,
+                                       "cannot read the creation properties");
+  std::size_t cache_bytes = 0;
+  if (H5Pget_nfilters(dcpl.get()) != 0) {
+    hsize_t chunk[8] = {0};
+    const int rank = H5Pget_layout(dcpl.get()) == H5D_CHUNKED ? H5Pget_chunk(dcpl.get(), 8, chunk) : 0;
+    std::size_t chunk_bytes = sizeof(float);
+    for (int i = 0; i < rank; ++i) chunk_bytes *= static_cast<std::size_t>(chunk[i]);
+    cache_bytes = std::max<std::size_t>(4 * chunk_bytes, std::size_t{1} << 20);
+  }
+  const Handle dapl = h5::check_handle(H5Pcreate(H5P_DATASET_ACCESS), ErrorKind::bad_data, where, "cannot create a plist");
+  h5::check(H5Pset_chunk_cache(dapl.get(), 1009, cache_bytes, 1.0), ErrorKind::bad_data, where,
+            "cannot size the chunk cache");
+  dataset = h5::check_handle(H5Dopen2(file, name, dapl.get()), ErrorKind::bad_data, where, "cannot open the dataset");
+}
+
 }  // namespace
 
 Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
@@ -348,18 +370,17 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   read_skeleton(v, header.skeleton);
   const std::int64_t joints = header.num_joints();
 
-  // frames: a chunk cache of a few MiB so that shards not aligned to chunks decompress each chunk once
-  const Handle dapl = h5::check_handle(H5Pcreate(H5P_DATASET_ACCESS), ErrorKind::bad_data, path, "cannot create a plist");
-  h5::check(H5Pset_chunk_cache(dapl.get(), 1009, std::size_t{8} << 20, 1.0), ErrorKind::bad_data, path,
-            "cannot size the chunk cache");
   std::vector<std::int64_t> dims;
   impl.rotation = v.open("/frames/local_rotation", ValueClass::floating, {{-1, "N"}, {joints, "J"}, {4, "4"}}, dims,
-                         dapl.get());
+                         H5P_DEFAULT);
   header.num_frames = dims[0];
   impl.translation = v.open("/frames/root_translation", ValueClass::floating, {{header.num_frames, "N"}, {3, "3"}},
-                            dims, dapl.get());
+                            dims, H5P_DEFAULT);
   impl.layout = read_layout(v, impl.rotation.get(), "/frames/local_rotation");
   (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
+  reopen_for_streaming(impl.file.get(), "/frames/local_rotation", path, impl.rotation);
+  reopen_for_streaming(impl.file.get(), "/frames/root_translation", path, impl.translation);
+  impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
 
   read_clips(v, header);
 }
@@ -395,6 +416,36 @@ void read_rows(hid_t dataset, std::int64_t begin, std::int64_t count, hsize_t ro
 }  // namespace
 
 void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
+  start_read(begin, count, out);
+  finish_read(out);
+}
+
+bool Hdf5Reader::reads_rotations_directly() const { return impl_->direct != nullptr; }
+
+namespace {
+
+// the engine works in (w, x, y, z): rotate xyzw files' components one place to the right
+void xyzw_to_wxyz(float* q, std::size_t quats) {
+  for (std::size_t i = 0; i < quats; ++i, q += 4) {
+    const float w = q[3];
+    q[3] = q[2];
+    q[2] = q[1];
+    q[1] = q[0];
+    q[0] = w;
+  }
+}
+
+}  // namespace
+
+void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
+  const Impl& impl = *impl_;
+  if (!impl.direct || out.count == 0) return;
+  impl.direct->read(out.begin, out.count, out.local_rotation.data());
+  if (impl.quat_order == QuatOrder::xyzw)
+    xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
+}
+
+void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
   const Impl& impl = *impl_;
   DECLASH_ASSERT(begin >= 0 && count >= 0 && begin <= impl.header.num_frames - count);
   const h5::ErrorPrinterGuard quiet;
@@ -404,19 +455,11 @@ void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock
   out.resize(count, joints);
   if (count == 0) return;
 
-  read_rows(impl.rotation.get(), begin, count, static_cast<hsize_t>(joints), 4, 3, out.local_rotation.data(),
-            impl.path + ":/frames/local_rotation");
-  // the engine works in (w, x, y, z): rotate xyzw files' components one place to the right
-  if (impl.quat_order == QuatOrder::xyzw) {
-    float* q = out.local_rotation.data();
-    const std::size_t quats = static_cast<std::size_t>(count) * static_cast<std::size_t>(joints);
-    for (std::size_t i = 0; i < quats; ++i, q += 4) {
-      const float w = q[3];
-      q[3] = q[2];
-      q[2] = q[1];
-      q[1] = q[0];
-      q[0] = w;
-    }
+  if (!impl.direct) {
+    read_rows(impl.rotation.get(), begin, count, static_cast<hsize_t>(joints), 4, 3, out.local_rotation.data(),
+              impl.path + ":/frames/local_rotation");
+    if (impl.quat_order == QuatOrder::xyzw)
+      xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(count) * static_cast<std::size_t>(joints));
   }
 
   read_rows(impl.translation.get(), begin, count, 3, 1, 2, out.root_translation.data(),

@@ -2,8 +2,10 @@
 // The state of an open Hdf5Reader, shared with Hdf5Writer, which copies everything the input holds
 // besides /frames and the statistics into a derived file. Internal to io/.
 
+#include <memory>
 #include <string>
 
+#include "io/direct_rotations.hpp"
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 
@@ -17,6 +19,7 @@ struct Hdf5Reader::Impl {
   QuatOrder quat_order = QuatOrder::xyzw;
   FrameLayout layout;
   engine::MotionHeader header;
+  std::unique_ptr<DirectRotations> direct;  // null: quaternions are read through libhdf5
 };
 
 }  // namespace declash::io

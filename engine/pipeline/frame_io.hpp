@@ -1,7 +1,7 @@
 #pragma once
 // The abstract frame source and sink the pipeline runs between. io/ implements them for HDF5 and BVH;
-// tests implement them in memory. Calls come from the pipeline's serial stages only, one at a time
-// per object, in frame order.
+// tests implement them in memory. Calls come from the pipeline's serial stages, one at a time per
+// object, in frame order; only FrameSource::finish_read runs in the parallel stage.
 
 #include <cstdint>
 #include <span>
@@ -21,6 +21,11 @@ class FrameSource {
   virtual std::int64_t chunk_frames() const = 0;
   // Fills out with frames [begin, begin + count), resizing it. Throws on I/O failure or bad data.
   virtual void read(std::int64_t begin, std::int64_t count, FrameBlock& out) = 0;
+  // read() split in two for the pipeline: start_read in the serial stage, in frame order, then
+  // finish_read on the same block in the parallel stage, concurrently for different blocks (so it must
+  // be thread-safe). A source that can read part of a block from any thread defers that part.
+  virtual void start_read(std::int64_t begin, std::int64_t count, FrameBlock& out) { read(begin, count, out); }
+  virtual void finish_read(FrameBlock& out) const { (void)out; }
 };
 
 class FrameSink {

@@ -267,11 +267,12 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     next += slot.count;
     const std::int64_t read_begin = std::max<std::int64_t>(0, slot.begin - context);
     const std::int64_t read_end = std::min(total_frames, slot.begin + slot.count + context);
-    source.read(read_begin, read_end - read_begin, slot.frames);
+    source.start_read(read_begin, read_end - read_begin, slot.frames);
     slot.frames.begin = read_begin;
     return &slot;
   };
   auto compute_stage = [&](ShardSlot* slot) -> ShardSlot* {
+    source.finish_read(slot->frames);
     hash_core_frames(*slot, header.num_joints());
     runner.compute(*slot);
     return slot;

@@ -55,20 +55,21 @@ TEST(Hdf5Reader, ReadsRawFilesExactlyInBothOrdersAndPrecisions) {
   TempDir dir;
   for (QuatOrder order : {QuatOrder::xyzw, QuatOrder::wxyz}) {
     for (hid_t type : {H5T_IEEE_F32LE, H5T_IEEE_F64LE}) {
-      for (int gzip : {-1, 5}) {
+      // contiguous, chunked, chunked with gzip + shuffle
+      for (const auto& [chunk, gzip] : {std::pair{0, -1}, std::pair{16, -1}, std::pair{16, 5}}) {
         SCOPED_TRACE(std::string(quat_order_name(order)) + (type == H5T_IEEE_F64LE ? " float64" : " float32") +
-                     " gzip " + std::to_string(gzip));
+                     " chunk " + std::to_string(chunk) + " gzip " + std::to_string(gzip));
         RawFile raw = testing::motion_file(data, order, type);
-        if (gzip >= 0) {
-          for (const char* name : {"/frames/local_rotation", "/frames/root_translation"}) {
-            raw.dataset(name).chunk = 16;
-            raw.dataset(name).gzip = gzip;
-            raw.dataset(name).shuffle = true;
-          }
+        for (const char* name : {"/frames/local_rotation", "/frames/root_translation"}) {
+          raw.dataset(name).chunk = chunk;
+          raw.dataset(name).gzip = gzip;
+          raw.dataset(name).shuffle = gzip >= 0;
         }
         const std::string path = write_file(dir, raw);
         Hdf5Reader reader(path);
         EXPECT_EQ(reader.quat_order(), order);
+        // unfiltered float32 is read with pread (io/direct_rotations.hpp), anything else through libhdf5
+        EXPECT_EQ(reader.reads_rotations_directly(), type == H5T_IEEE_F32LE && gzip < 0);
         expect_header_equal(reader.header(), data.header);
 
         // uneven blocks that straddle chunk boundaries must reassemble the source exactly, in wxyz
