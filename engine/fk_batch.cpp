@@ -9,7 +9,7 @@
 //
 // Vectorisation (GCC 12, -O3, checked with -fopt-info-vec-optimized / -missed on this TU):
 // fk_joint's lane loop is vectorised (8 lanes with -march=x86-64-v3, 4 with baseline SSE2), sqrt and
-// division included (-fno-math-errno). gather/scatter transpose 4x4 blocks (4 frames x wxyz of one
+// division included (-fno-math-errno; FK itself needs no sqrt). gather/scatter transpose 4x4 blocks (4 frames x wxyz of one
 // joint) with Float4 shuffles (engine/simd.hpp); gather's validity test is a vectorised lane loop over
 // the columns, and only the lanes it flags take the scalar per-quaternion rule.
 
@@ -31,10 +31,11 @@ void fk_joint(const float* __restrict q, const float* __restrict parent_rotation
   const float* qz = q + 3 * n;
   #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
   for (std::size_t f = 0; f < n; ++f) {
-    // unit quaternion, then its rotation matrix (Eigen's toRotationMatrix)
-    const float inv = 1.0f / lane_sqrt(qw[f] * qw[f] + qx[f] * qx[f] + qy[f] * qy[f] + qz[f] * qz[f]);
-    const float w = qw[f] * inv, x = qx[f] * inv, y = qy[f] * inv, z = qz[f] * inv;
-    const float x2 = 2.0f * x, y2 = 2.0f * y, z2 = 2.0f * z;
+    // the rotation matrix of q / |q| (Eigen's toRotationMatrix of the unit quaternion), with the
+    // normalisation folded into the factor 2 / |q|^2: no square root
+    const float scale = 2.0f / (qw[f] * qw[f] + qx[f] * qx[f] + qy[f] * qy[f] + qz[f] * qz[f]);
+    const float w = qw[f], x = qx[f], y = qy[f], z = qz[f];
+    const float x2 = scale * x, y2 = scale * y, z2 = scale * z;
     const float wx = x2 * w, wy = y2 * w, wz = z2 * w;
     const float xx = x2 * x, xy = y2 * x, xz = z2 * x;
     const float yy = y2 * y, yz = z2 * y, zz = z2 * z;
