@@ -8,8 +8,8 @@
 // energy, and keeps float32 precise however far the actor walks.
 //
 // Vectorisation (GCC 12, -O3, checked with -fopt-info-vec-optimized / -missed on this TU):
-// fk_joint's lane loop is vectorised (8 lanes with -march=x86-64-v3, 4 with baseline SSE2), sqrt and
-// division included (-fno-math-errno; FK itself needs no sqrt). gather/scatter transpose 4x4 blocks (4 frames x wxyz of one
+// fk_joint's lane loop is vectorised (8 lanes with -march=x86-64-v3, 4 with baseline SSE2), its one
+// division included (-fno-math-errno). gather/scatter transpose 4x4 blocks (4 frames x wxyz of one
 // joint) with Float4 shuffles (engine/simd.hpp); gather's validity test is a vectorised lane loop over
 // the columns, and only the lanes it flags take the scalar per-quaternion rule.
 
