@@ -98,23 +98,28 @@ struct BoxLayout {
 void joint_boxes(const BatchModel& model, const BatchState& state, const std::int32_t* weight, const BoxLayout& layout,
                  float* __restrict box) {
   const std::size_t n = static_cast<std::size_t>(state.lanes);
-  const std::size_t chunks = layout.chunks;
-  for (std::size_t j = 0; j < static_cast<std::size_t>(model.num_joints); ++j) {
-    for (std::size_t c = 0; c < 3; ++c) {
-      const float* column = state.world_position + (j * 3 + c) * n;
-      float batch_low = kEmptyLow, batch_high = -kEmptyLow;
-      for (std::size_t ch = 0; ch < chunks; ++ch) {
-        std::int32_t weighted = 0;
-        for (std::size_t l = 0; l < kChunk; ++l) weighted |= weight[ch * kChunk + l];
+  const std::size_t joints = static_cast<std::size_t>(model.num_joints);
+  for (std::size_t ch = 0; ch < layout.chunks; ++ch) {
+    std::int32_t weighted = 0;
+    for (std::size_t l = 0; l < kChunk; ++l) weighted |= weight[ch * kChunk + l];
+    for (std::size_t j = 0; j < joints; ++j) {
+      for (std::size_t c = 0; c < 3; ++c) {
         float low = kEmptyLow, high = -kEmptyLow;
-        if (weighted) column_range(column + ch * kChunk, low, high);
+        if (weighted) column_range(state.world_position + (j * 3 + c) * n + ch * kChunk, low, high);
         box[layout.at(j, c, ch)] = low;
         box[layout.at(j, c + 3, ch)] = high;
-        batch_low = lane_min(batch_low, low);
-        batch_high = lane_max(batch_high, high);
       }
-      box[layout.at(j, c, chunks)] = batch_low;
-      box[layout.at(j, c + 3, chunks)] = batch_high;
+    }
+  }
+  for (std::size_t j = 0; j < joints; ++j) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      float low = kEmptyLow, high = -kEmptyLow;
+      for (std::size_t ch = 0; ch < layout.chunks; ++ch) {
+        low = lane_min(low, box[layout.at(j, c, ch)]);
+        high = lane_max(high, box[layout.at(j, c + 3, ch)]);
+      }
+      box[layout.at(j, c, layout.chunks)] = low;
+      box[layout.at(j, c + 3, layout.chunks)] = high;
     }
   }
 }
