@@ -57,7 +57,7 @@ struct Corpus {
   std::int64_t frames = 0;
   std::vector<float> rotation;               // [N][J][4] wxyz, as BatchEngine takes them
   std::vector<Quat<float>> quat;             // [N][J], for the scalar path
-  std::vector<Vec3<float>> position;         // [N][J] root-relative world positions (scalar FK)
+  std::vector<Vec3<float>> position;         // [N][J] root-relative positions (scalar FK, identity root)
   std::vector<std::int64_t> colliding;       // frames with E > 0 (scalar reference, float)
   int joints() const { return skeleton.num_joints; }
 };
@@ -81,13 +81,16 @@ Corpus make_corpus(SkeletonKind kind, double colliding_fraction) {
   const auto n = static_cast<std::size_t>(c.frames);
   c.quat.resize(n * joints);
   c.position.resize(n * joints);
-  std::vector<Quat<float>> world(joints);
+  std::vector<Quat<float>> world(joints), relative(joints);
   for (std::size_t f = 0; f < n; ++f) {
     for (std::size_t j = 0; j < joints; ++j) {
       const float* q = &c.rotation[(f * joints + j) * 4];
       c.quat[f * joints + j] = Quat<float>(q[0], q[1], q[2], q[3]);
     }
-    engine::scalar::forward_kinematics<float>(c.skeleton, &c.quat[f * joints], Vec3<float>::Zero(),
+    // positions root-relative, as the batched path has them (energies do not care; boxes do)
+    std::copy_n(&c.quat[f * joints], joints, relative.data());
+    relative[0] = Quat<float>::Identity();
+    engine::scalar::forward_kinematics<float>(c.skeleton, relative.data(), Vec3<float>::Zero(),
                                               &c.position[f * joints], world.data());
     if (engine::scalar::energy<float>(c.skeleton, c.params, &c.position[f * joints]).total > 0.0f)
       c.colliding.push_back(static_cast<std::int64_t>(f));
