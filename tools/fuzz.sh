@@ -59,7 +59,11 @@ run_target() {
 run_target fuzz_bvh strict "$work/corpus-bvh" tests/fuzz/corpus/bvh -dict=tests/fuzz/bvh.dict -max_len=8192
 hdf5_mode=report
 if [ "${DECLASH_FUZZ_STRICT:-0}" = 1 ]; then hdf5_mode=strict; fi
-run_target fuzz_hdf5 "$hdf5_mode" "$work/corpus-hdf5" "$work/seeds-hdf5" -max_len=65536
+# tools/lsan.supp: libhdf5 leaks on corrupt input (in H5T__conv_vlen, among others), which stopped the run
+# at its first seed; the suppressions name libhdf5 functions, so the allocation stacks must unwind through
+# libhdf5, which has no frame pointers (fast_unwind_on_malloc=0)
+ASAN_OPTIONS="fast_unwind_on_malloc=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}" LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" \
+  run_target fuzz_hdf5 "$hdf5_mode" "$work/corpus-hdf5" "$work/seeds-hdf5" -max_len=65536
 
 if compgen -G "$work/artifacts/*" >/dev/null; then
   cp "$work"/artifacts/* "$build/new-regressions/"

@@ -4,8 +4,10 @@
 #include "engine/pipeline/run_pipeline.hpp"
 
 #include <gtest/gtest.h>
+#include <oneapi/tbb/global_control.h>
 
 #include <cstring>
+#include <new>
 #include <stdexcept>
 
 #include "datasets/generator.hpp"
@@ -63,7 +65,14 @@ PipelineRun run_all(const MotionData& data, bool repair, int threads, int batch,
   options.batch_frames = batch;
   options.shard_frames = shard;
   PipelineRun r;
-  r.summary = run_pipeline(source, r.sink, Params{}, options);
+  {
+    // Fresh TBB workers for each run, joined before the results are read: ThreadSanitizer cannot see the
+    // system libtbb's own synchronisation, but it sees the workers' creation and join, so the run is
+    // ordered before and after everything else the test does (tools/tsan.supp).
+    tbb::task_scheduler_handle workers{tbb::attach{}};
+    r.summary = run_pipeline(source, r.sink, Params{}, options);
+    EXPECT_TRUE(tbb::finalize(workers, std::nothrow)) << "TBB workers still busy after the run";
+  }
   return r;
 }
 

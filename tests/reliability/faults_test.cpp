@@ -1,7 +1,7 @@
 // Faults around the real `declash` binary: a repair killed (SIGKILL) at seeded random moments never
-// leaves a file under the final name, and a re-run gives the same bytes as an undisturbed run; a write
-// that hits the file size limit (RLIMIT_FSIZE, set in the child before exec: a full disk) or an output
-// that cannot be created ends with exit 74 / 73, a message naming the file, and no output at all
+// leaves a partial file under the final name, and a re-run gives the same bytes as an undisturbed run; a
+// write that hits the file size limit (RLIMIT_FSIZE, set in the child before exec: a full disk) or an
+// output that cannot be created ends with exit 74 / 73, a message naming the file, and no output at all
 // (neither the final name nor a "<out>.tmp-<pid>"); the input is never modified.
 
 #include <gtest/gtest.h>
@@ -67,7 +67,12 @@ TEST_F(Faults, KilledRepairLeavesNoFinalFileAndRerunGivesSameBytes) {
     wait_child(pid, 120.0, r);
     killed_running += r.term_signal == SIGKILL;
     if (r.term_signal == SIGKILL) {
-      EXPECT_FALSE(fs::exists(output)) << "a killed run left a file under the final name";
+      // a kill after the rename into place (while the process exits: libhdf5's atexit clean-up, or
+      // LeakSanitizer's leak check in the asan build) finds the file complete; anything else is partial
+      if (fs::exists(output)) {
+        EXPECT_EQ(read_bytes(output), reference_bytes) << "a killed run left a partial file under the final name";
+        fs::remove(output);
+      }
     } else {
       // finished before the kill: then the file is complete
       ASSERT_TRUE(exited_with(r, {0})) << r.describe();
