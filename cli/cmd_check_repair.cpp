@@ -1,11 +1,13 @@
 // declash check / declash repair: the engine over a whole HDF5 file through the oneTBB pipeline.
 
+#include <oneapi/tbb/global_control.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <new>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
@@ -68,7 +70,14 @@ void run(CheckRepairOptions& o, bool repair) {
   pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
 
   const auto start = std::chrono::steady_clock::now();
-  engine::RunSummary summary = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
+  engine::RunSummary summary = [&] {
+    // TBB's workers are joined when the run is over, before the reader they read through is destroyed:
+    // ThreadSanitizer cannot see the uninstrumented libtbb's synchronisation, but it sees the join
+    tbb::task_scheduler_handle workers{tbb::attach{}};
+    engine::RunSummary s = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
+    (void)tbb::finalize(workers, std::nothrow);
+    return s;
+  }();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.finish();
 

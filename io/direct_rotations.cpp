@@ -78,6 +78,10 @@ std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& pa
       return nullptr;
     const auto chunk_frames = static_cast<std::int64_t>(chunk[0]);
     const std::int64_t chunks = (frames + chunk_frames - 1) / chunk_frames;
+    // all chunks allocated and inside the file needs at least chunks x chunk bytes of file: a hostile
+    // header claiming billions of frames is refused here, before one index lookup per chunk
+    const std::uint64_t chunk_bytes = static_cast<std::uint64_t>(chunk_frames) * frame_bytes;
+    if (static_cast<std::uint64_t>(chunks) > file_size / chunk_bytes) return nullptr;
     direct->chunk_frames_ = chunk_frames;
     direct->chunk_address_.resize(static_cast<std::size_t>(chunks));
     for (std::int64_t k = 0; k < chunks; ++k) {
