@@ -27,6 +27,23 @@ std::vector<std::string> attribute_names(hid_t object, const std::string& contex
   return names;
 }
 
+// One attribute's value in memory. Variable-length parts (strings, sequences) are allocated by H5Aread;
+// the destructor frees them however the copy ends, a failed create or write included (a scope guard:
+// the buffer starts zeroed, so a read that fails half way leaves only null pointers beside real ones).
+class AttributeValue {
+ public:
+  AttributeValue(hid_t type, hid_t space, std::size_t bytes) : type_(type), space_(space), bytes_(bytes, 0) {}
+  ~AttributeValue() { H5Dvlen_reclaim(type_, space_, H5P_DEFAULT, bytes_.data()); }
+  AttributeValue(const AttributeValue&) = delete;
+  AttributeValue& operator=(const AttributeValue&) = delete;
+  void* data() { return bytes_.data(); }
+
+ private:
+  hid_t type_;
+  hid_t space_;
+  std::vector<unsigned char> bytes_;
+};
+
 }  // namespace
 
 // names of every link in a group, in increasing name order (a callback that cannot throw)
@@ -46,25 +63,22 @@ std::vector<std::string> link_names(hid_t group, const std::string& context) {
   return names;
 }
 
-// copies every attribute of source onto target, values and types unchanged
+// copies every attribute of source onto target, values and types unchanged: read and written in the
+// attribute's own type, so no value passes through a conversion (a float64 stays float64, bit for bit)
 void copy_attributes(hid_t source, hid_t target, const std::string& context) {
   for (const std::string& name : attribute_names(source, context)) {
     const std::string where = context + " attribute " + name;
     const Handle in = check_handle(H5Aopen(source, name.c_str(), H5P_DEFAULT), kWrite, where, "cannot open");
     const Handle type = check_handle(H5Aget_type(in.get()), kWrite, where, "cannot read the type");
     const Handle space = check_handle(H5Aget_space(in.get()), kWrite, where, "cannot read the dataspace");
-    const Handle memory_type = check_handle(H5Tget_native_type(type.get(), H5T_DIR_DEFAULT), kWrite, where,
-                                                "cannot map the type to memory");
     const hssize_t points = H5Sget_simple_extent_npoints(space.get());
-    std::vector<unsigned char> buffer(H5Tget_size(memory_type.get()) * static_cast<std::size_t>(std::max<hssize_t>(points, 1)));
-    check(H5Aread(in.get(), memory_type.get(), buffer.data()), kWrite, where, "cannot read");
+    if (points < 0) fail(kWrite, where, "cannot count the elements");
+    AttributeValue value(type.get(), space.get(), H5Tget_size(type.get()) * static_cast<std::size_t>(std::max<hssize_t>(points, 1)));
+    check(H5Aread(in.get(), type.get(), value.data()), kWrite, where, "cannot read");
     const Handle out = check_handle(
         H5Acreate2(target, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), kWrite, where,
         "cannot create");
-    const herr_t written = H5Awrite(out.get(), memory_type.get(), buffer.data());
-    // variable-length parts were allocated by H5Aread
-    H5Dvlen_reclaim(memory_type.get(), space.get(), H5P_DEFAULT, buffer.data());
-    check(written, kWrite, where, "cannot write");
+    check(H5Awrite(out.get(), type.get(), value.data()), kWrite, where, "cannot write");
   }
 }
 

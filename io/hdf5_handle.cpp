@@ -2,12 +2,54 @@
 
 #include <hdf5.h>
 
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
 #include <type_traits>
+
+#include "engine/assert.hpp"
 
 namespace declash::io::h5 {
 
 static_assert(std::is_same_v<Id, hid_t>, "io::h5::Id must be hid_t");
 static_assert(std::is_same_v<herr_t, int> && std::is_same_v<htri_t, int>, "herr_t and htri_t must be int");
+
+namespace {
+
+std::recursive_mutex& library_mutex() {
+  static std::recursive_mutex mutex;
+  return mutex;
+}
+
+thread_local int lock_depth = 0;  // LibraryLocks this thread holds
+
+}  // namespace
+
+bool library_calls_serialised() {
+  static const bool serialised = [] {
+    const char* forced = std::getenv("DECLASH_HDF5_LOCK");
+    if (forced != nullptr && std::strcmp(forced, "1") == 0) return true;
+    hbool_t thread_safe = 0;
+    // unknown counts as unsafe: the lock costs little, a race costs a corrupt file
+    return H5is_library_threadsafe(&thread_safe) < 0 || !thread_safe;
+  }();
+  return serialised;
+}
+
+LibraryLock::LibraryLock() {
+  if (!library_calls_serialised()) return;
+  library_mutex().lock();
+  locked_ = true;
+  ++lock_depth;
+}
+
+LibraryLock::~LibraryLock() {
+  if (!locked_) return;
+  --lock_depth;
+  library_mutex().unlock();
+}
+
+bool library_lock_held() { return !library_calls_serialised() || lock_depth > 0; }
 
 Handle& Handle::operator=(Handle&& other) noexcept {
   if (this != &other) {
@@ -22,6 +64,7 @@ bool Handle::close() {
   if (id_ < 0) return true;
   const hid_t id = id_;
   id_ = -1;
+  const LibraryLock lock;  // handles also die outside entry points (a reader's members, unwinding)
   herr_t status = 0;
   // each kind of identifier has its own close; H5Idec_ref would hide a failed final flush of a file
   switch (H5Iget_type(id)) {
@@ -86,11 +129,13 @@ void fail(ErrorKind kind, const std::string& context, const std::string& what) {
 }
 
 Id check(Id id, ErrorKind kind, const std::string& context, const char* what) {
+  DECLASH_ASSERT(library_lock_held());
   if (id < 0) fail(kind, context, what);
   return id;
 }
 
 int check(int value, ErrorKind kind, const std::string& context, const char* what) {
+  DECLASH_ASSERT(library_lock_held());
   if (value < 0) fail(kind, context, what);
   return value;
 }

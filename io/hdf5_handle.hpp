@@ -36,9 +36,32 @@ class Handle {
   Id id_ = -1;
 };
 
+// libhdf5 from several threads: the pipeline's read and write stages call it at the same time. A
+// thread-safe build (H5is_library_threadsafe, asked once, at the first call) serialises its own API;
+// for a build that is not, every libhdf5 call of io/ runs under one process-wide lock, taken by each
+// public entry point (LibraryScope) and by Handle::close. DECLASH_HDF5_LOCK=1 in the environment
+// forces the lock on for a thread-safe build too (how the tests walk the locked path).
+bool library_calls_serialised();
+
+// Holds the process-wide libhdf5 lock for its lifetime when calls are serialised, else does nothing.
+// Recursive: entry points nest (a writer's constructor reads through the reader's helpers).
+class LibraryLock {
+ public:
+  LibraryLock();
+  ~LibraryLock();
+  LibraryLock(const LibraryLock&) = delete;
+  LibraryLock& operator=(const LibraryLock&) = delete;
+
+ private:
+  bool locked_ = false;
+};
+
+// Whether this thread may call libhdf5 now: it holds the lock, or calls are not serialised. check()
+// asserts it, so a run with the lock forced on finds any entry point that forgot its LibraryScope.
+bool library_lock_held();
+
 // Turns off HDF5's automatic error printing on this thread for the guard's lifetime, restoring the
-// previous handler afterwards. HDF5's error stack is per thread, so every public entry point of io/
-// that calls HDF5 holds one.
+// previous handler afterwards. HDF5's error stack is per thread. Part of LibraryScope.
 class ErrorPrinterGuard {
  public:
   ErrorPrinterGuard();
@@ -49,6 +72,19 @@ class ErrorPrinterGuard {
  private:
   void* saved_func_ = nullptr;
   void* saved_data_ = nullptr;
+};
+
+// What every public entry point of io/ that calls libhdf5 holds: the library lock (when calls are
+// serialised), then a silenced error printer.
+class LibraryScope {
+ public:
+  LibraryScope() = default;
+  LibraryScope(const LibraryScope&) = delete;
+  LibraryScope& operator=(const LibraryScope&) = delete;
+
+ private:
+  LibraryLock lock_;
+  ErrorPrinterGuard quiet_;
 };
 
 // The calling thread's current HDF5 error stack as one line, innermost cause last, e.g.

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numeric>
 
 #include "engine/assert.hpp"
+#include "engine/pipeline/input_checksum.hpp"
 #include "io/hdf5_reader_impl.hpp"
 #include "io/hdf5_strings.hpp"
 
@@ -23,11 +25,38 @@ using h5::Handle;
 
 enum class ValueClass { integer, floating, string };
 
-// one expected dimension: a known size, or any size named by its symbol (N, J, K)
+// one expected dimension: a known size, or any size up to a cap, named by its symbol (N, J, K)
 struct Dim {
   std::int64_t size;  // -1: any
   const char* symbol;
+  std::int64_t max = std::numeric_limits<std::int64_t>::max();  // for size -1
+  const char* what = nullptr;                                    // "joints", "clips": for the message
 };
+
+// a * b, or UINT64_MAX when it overflows
+std::uint64_t saturating_product(std::uint64_t a, std::uint64_t b) {
+  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::numeric_limits<std::uint64_t>::max();
+  return a * b;
+}
+
+// The most bytes of elements a dataset can hold in a file of file_bytes: the file itself when stored
+// as is; kMaxDeflateRatio times it when only deflated (shuffle and fletcher32 do not shrink); no bound
+// (UINT64_MAX) for other filters, which can shrink constant data to almost nothing.
+std::uint64_t storable_bytes(hid_t dataset, std::uint64_t file_bytes) {
+  const Handle dcpl(H5Dget_create_plist(dataset));
+  if (!dcpl.valid()) return std::numeric_limits<std::uint64_t>::max();
+  const int filters = H5Pget_nfilters(dcpl.get());
+  std::uint64_t ratio = 1;
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0, config = 0, values[8] = {0};
+    std::size_t value_count = 8;
+    const H5Z_filter_t id =
+        H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &value_count, values, 0, nullptr, &config);
+    if (id == H5Z_FILTER_DEFLATE) ratio = kMaxDeflateRatio;
+    else if (id != H5Z_FILTER_SHUFFLE && id != H5Z_FILTER_FLETCHER32) return std::numeric_limits<std::uint64_t>::max();
+  }
+  return saturating_product(file_bytes, ratio);
+}
 
 std::string shape_text(const std::vector<std::int64_t>& dims) {
   std::string text = "[";
@@ -88,7 +117,8 @@ bool type_matches(hid_t type, ValueClass value_class) {
 // The reader's validation steps, each naming the file and the object in its messages.
 class Validator {
  public:
-  Validator(const std::string& path, hid_t file) : path_(path), file_(file) {}
+  Validator(const std::string& path, hid_t file, std::uint64_t file_bytes)
+      : path_(path), file_(file), file_bytes_(file_bytes) {}
 
   std::string where(const std::string& object) const { return path_ + ":" + object; }
   [[noreturn]] void reject(const std::string& object, const std::string& what) const {
@@ -130,7 +160,28 @@ class Validator {
     if (!ok)
       reject(name, std::string("expected ") + expected_text(value_class) + " " + shape_text(expected) + ", got " +
                        type_text(type.get()) + " " + shape_text(dims));
+    refuse_hostile_extent(name, dataset.get(), type.get(), expected, dims);
     return dataset;
+  }
+
+  // A claimed extent is checked against the caps and against what the file can hold before anything
+  // is allocated for it (a header claiming 10^12 clips in a 100 kB file is bad data, not bad_alloc).
+  void refuse_hostile_extent(const std::string& name, hid_t dataset, hid_t type, const std::vector<Dim>& expected,
+                             const std::vector<std::int64_t>& dims) const {
+    for (std::size_t i = 0; i < dims.size(); ++i)
+      if (expected[i].size < 0 && dims[i] > expected[i].max)
+        reject(name, "claims " + std::to_string(dims[i]) + " " + expected[i].what + " (" + expected[i].symbol +
+                         "), more than the " + std::to_string(expected[i].max) + " declash accepts");
+    // a variable-length string is stored as a 16-byte heap reference, its bytes elsewhere in the file
+    const std::uint64_t element_bytes = H5Tis_variable_str(type) > 0 ? 16 : H5Tget_size(type);
+    std::uint64_t bytes = element_bytes;
+    for (const std::int64_t d : dims) bytes = saturating_product(bytes, static_cast<std::uint64_t>(d));
+    const std::uint64_t storable = storable_bytes(dataset, file_bytes_);
+    if (bytes > storable)
+      reject(name, "claims " + shape_text(dims) + " elements of " + std::to_string(element_bytes) + " bytes (" +
+                       (bytes == std::numeric_limits<std::uint64_t>::max() ? std::string("over 2^64")
+                                                                           : std::to_string(bytes)) +
+                       " bytes), more than the file (" + std::to_string(file_bytes_) + " bytes) can hold");
   }
 
   std::vector<std::int64_t> integers(const std::string& name, const std::vector<Dim>& expected,
@@ -196,7 +247,25 @@ class Validator {
  private:
   const std::string& path_;
   hid_t file_;
+  std::uint64_t file_bytes_;
 };
+
+// Lengths (offsets, radii) beyond kMaxLengthMeters: finite, but no body is that large; index / 3 names
+// the joint (values_per_joint = 3) or index the joint itself (1).
+void refuse_absurd_lengths(const Validator& v, const std::string& name, const std::vector<float>& values,
+                           std::size_t values_per_joint, const std::vector<std::string>& joint_names,
+                           const std::string& prefix = "") {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (std::fabs(values[i]) <= kMaxLengthMeters) continue;
+    const std::size_t joint = i / values_per_joint % joint_names.size();
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", static_cast<double>(values[i]));
+    v.reject(name, prefix + "joint " + std::to_string(joint) + " (" + joint_names[joint] + "): " +
+                       (values_per_joint == 3 ? "offset component " + std::to_string(i % 3) : std::string("radius")) +
+                       " is " + value + " m, beyond the " + std::to_string(static_cast<int>(kMaxLengthMeters)) +
+                       " m declash accepts");
+  }
+}
 
 std::string clip_label(const std::vector<engine::ClipInfo>& clips, std::size_t k) {
   return "clip " + std::to_string(k) + " (" + clips[k].name + ")";
@@ -224,7 +293,7 @@ void read_root_attributes(const Validator& v, Hdf5Reader::Impl& impl) {
 
 void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
   std::vector<std::int64_t> dims;
-  spec.joint_name = v.strings("/skeleton/node_names", {{-1, "J"}}, dims);
+  spec.joint_name = v.strings("/skeleton/node_names", {{-1, "J", kMaxJoints, "joints"}}, dims);
   const std::int64_t joints = dims[0];
   const std::vector<std::int64_t> parents = v.integers("/skeleton/parent_indices", {{joints, "J"}}, dims);
   spec.joint_parent.resize(parents.size());
@@ -243,16 +312,18 @@ void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
   spec.joint_offset = v.floats("/skeleton/local_translation", {{joints, "J"}, {3, "3"}}, dims);
   if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
     v.reject("/skeleton/local_translation", problem);
+  refuse_absurd_lengths(v, "/skeleton/local_translation", spec.joint_offset, 3, spec.joint_name);
   if (v.exists("/skeleton/sphere_radius")) {
     spec.joint_radius = v.floats("/skeleton/sphere_radius", {{joints, "J"}}, dims);
     if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
       v.reject("/skeleton/sphere_radius", problem);
+    refuse_absurd_lengths(v, "/skeleton/sphere_radius", spec.joint_radius, 1, spec.joint_name);
   }
 }
 
 void read_clips(const Validator& v, engine::MotionHeader& header) {
   std::vector<std::int64_t> dims;
-  const std::vector<std::string> names = v.strings("/clips/name", {{-1, "K"}}, dims);
+  const std::vector<std::string> names = v.strings("/clips/name", {{-1, "K", kMaxClips, "clips"}}, dims);
   const std::int64_t clips = dims[0];
   const std::vector<std::int64_t> start = v.integers("/clips/start", {{clips, "K"}}, dims);
   const std::vector<std::int64_t> length = v.integers("/clips/length", {{clips, "K"}}, dims);
@@ -265,6 +336,13 @@ void read_clips(const Validator& v, engine::MotionHeader& header) {
         v.reject("/clips/local_translation", "clip " + std::to_string(i / (3 * joints)) + " (" +
                                                  names[i / (3 * joints)] + "): joint " +
                                                  std::to_string(i / 3 % joints) + " offset is not finite");
+    for (std::size_t k = 0; k < static_cast<std::size_t>(clips); ++k) {
+      const auto per_clip = static_cast<std::ptrdiff_t>(3 * joints);
+      const std::vector<float> clip(header.clip_joint_offset.begin() + static_cast<std::ptrdiff_t>(k) * per_clip,
+                                    header.clip_joint_offset.begin() + static_cast<std::ptrdiff_t>(k + 1) * per_clip);
+      refuse_absurd_lengths(v, "/clips/local_translation", clip, 3, header.skeleton.joint_name,
+                            "clip " + std::to_string(k) + " (" + names[k] + "): ");
+    }
   }
 
   header.clips.resize(static_cast<std::size_t>(clips));
@@ -344,10 +422,16 @@ void reopen_for_streaming(hid_t file, const char* name, const std::string& path,
   dataset = h5::check_handle(H5Dopen2(file, name, dapl.get()), ErrorKind::bad_data, where, "cannot open the dataset");
 }
 
+// the element size of a float dataset as stored: 4 (float32) or 8 (float64), checked by Validator::open
+std::size_t stored_size(hid_t dataset) {
+  const Handle type(H5Dget_type(dataset));
+  return type.valid() ? H5Tget_size(type.get()) : 4;
+}
+
 }  // namespace
 
 Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   impl.path = path;
   const ParsingInput parsing(impl.path, true);
@@ -364,7 +448,7 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   impl.file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
                                "cannot open the HDF5 file (truncated or corrupt)");
 
-  const Validator v(impl.path, impl.file.get());
+  const Validator v(impl.path, impl.file.get(), static_cast<std::uint64_t>(std::filesystem::file_size(path, ec)));
   read_root_attributes(v, impl);
   engine::MotionHeader& header = impl.header;
   read_skeleton(v, header.skeleton);
@@ -376,6 +460,8 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   header.num_frames = dims[0];
   impl.translation = v.open("/frames/root_translation", ValueClass::floating, {{header.num_frames, "N"}, {3, "3"}},
                             dims, H5P_DEFAULT);
+  impl.rotation_bytes = stored_size(impl.rotation.get());
+  impl.translation_bytes = stored_size(impl.translation.get());
   impl.layout = read_layout(v, impl.rotation.get(), "/frames/local_rotation");
   (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
   reopen_for_streaming(impl.file.get(), "/frames/local_rotation", path, impl.rotation);
@@ -386,7 +472,7 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
 }
 
 Hdf5Reader::~Hdf5Reader() {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   impl_.reset();
 }
 
@@ -396,24 +482,18 @@ const std::string& Hdf5Reader::path() const { return impl_->path; }
 QuatOrder Hdf5Reader::quat_order() const { return impl_->quat_order; }
 const FrameLayout& Hdf5Reader::layout() const { return impl_->layout; }
 
-namespace {
-
-// reads rows [begin, begin + count) of a [N, ...] dataset into memory as float32
-void read_rows(hid_t dataset, std::int64_t begin, std::int64_t count, hsize_t row_values_a, hsize_t row_values_b,
-               int rank, float* out, const std::string& context) {
+void read_frame_rows(hid_t dataset, hid_t memory_type, std::int64_t begin, std::int64_t count, hsize_t row_a,
+                     hsize_t row_b, int rank, void* out, ErrorKind kind, const std::string& context) {
   const hsize_t start[3] = {static_cast<hsize_t>(begin), 0, 0};
-  const hsize_t extent[3] = {static_cast<hsize_t>(count), row_values_a, row_values_b};
-  const Handle file_space = h5::check_handle(H5Dget_space(dataset), ErrorKind::bad_data, context, "cannot read the dataspace");
-  h5::check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr),
-            ErrorKind::bad_data, context, "cannot select frames");
-  const Handle memory_space = h5::check_handle(H5Screate_simple(rank, extent, nullptr), ErrorKind::bad_data, context,
+  const hsize_t extent[3] = {static_cast<hsize_t>(count), row_a, row_b};
+  const Handle file_space = h5::check_handle(H5Dget_space(dataset), kind, context, "cannot read the dataspace");
+  h5::check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr), kind, context,
+            "cannot select frames");
+  const Handle memory_space = h5::check_handle(H5Screate_simple(rank, extent, nullptr), kind, context,
                                                "cannot create a dataspace");
-  h5::check(H5Dread(dataset, H5T_NATIVE_FLOAT, memory_space.get(), file_space.get(), H5P_DEFAULT, out),
-            ErrorKind::bad_data, context,
+  h5::check(H5Dread(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, out), kind, context,
             ("cannot read frames [" + std::to_string(begin) + ", " + std::to_string(begin + count) + ")").c_str());
 }
-
-}  // namespace
 
 void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
   start_read(begin, count, out);
@@ -437,43 +517,89 @@ void xyzw_to_wxyz(float* q, std::size_t quats) {
 
 }  // namespace
 
+// Frames are hashed as stored (engine/pipeline/input_checksum.hpp) and handed to the engine as float32
+// (w, x, y, z). float32 rotations are hashed and reordered here, in the parallel stage (after the pread
+// of a direct read); float64 ones were already hashed and narrowed by start_read.
 void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
   const Impl& impl = *impl_;
-  if (!impl.direct || out.count == 0) return;
-  impl.direct->read(out.begin, out.count, out.local_rotation.data());
+  if (out.count == 0 || impl.rotation_bytes == 8) return;
+  if (impl.direct) impl.direct->read(out.begin, out.count, out.local_rotation.data());
+  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(out.count); ++f)
+    out.stored_hash[f] = engine::InputChecksum::frame_hash(out.local_rotation.data() + f * per_frame,
+                                                           per_frame * sizeof(float), out.stored_hash[f]);
   if (impl.quat_order == QuatOrder::xyzw)
     xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
 }
 
+namespace {
+
+[[noreturn]] void reject_root_translation(const std::string& path, std::int64_t frame, const double* t) {
+  char values[96];
+  std::snprintf(values, sizeof values, "(%g, %g, %g)", t[0], t[1], t[2]);
+  const bool finite = std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2]);
+  throw Error(ErrorKind::bad_data, path + ":/frames/root_translation: frame " + std::to_string(frame) +
+                                       (finite ? " does not fit float32 " : " is not finite ") + values);
+}
+
+}  // namespace
+
 void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
-  const Impl& impl = *impl_;
+  Impl& impl = *impl_;
   DECLASH_ASSERT(begin >= 0 && count >= 0 && begin <= impl.header.num_frames - count);
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   const ParsingInput parsing(impl.path, false);
   const int joints = impl.header.num_joints();
   out.begin = begin;
   out.resize(count, joints);
   if (count == 0) return;
+  const auto frames = static_cast<std::size_t>(count);
+  out.stored_hash.resize(frames);
 
-  if (!impl.direct) {
-    read_rows(impl.rotation.get(), begin, count, static_cast<hsize_t>(joints), 4, 3, out.local_rotation.data(),
-              impl.path + ":/frames/local_rotation");
-    if (impl.quat_order == QuatOrder::xyzw)
-      xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(count) * static_cast<std::size_t>(joints));
+  // root translations in their stored precision: hashed per frame, then float32 for the engine
+  const std::string translation_context = impl.path + ":/frames/root_translation";
+  float* root = out.root_translation.data();
+  if (impl.translation_bytes == 8) {
+    impl.wide.resize(3 * frames);
+    read_frame_rows(impl.translation.get(), H5T_NATIVE_DOUBLE, begin, count, 3, 1, 2, impl.wide.data(),
+                    ErrorKind::bad_data, translation_context);
+    for (std::size_t i = 0; i < 3 * frames; ++i) root[i] = static_cast<float>(impl.wide[i]);  // IEEE nearest
+    for (std::size_t f = 0; f < frames; ++f)
+      out.stored_hash[f] = engine::InputChecksum::root_hash(&impl.wide[3 * f], 3 * sizeof(double));
+  } else {
+    read_frame_rows(impl.translation.get(), H5T_NATIVE_FLOAT, begin, count, 3, 1, 2, root, ErrorKind::bad_data,
+                    translation_context);
+    for (std::size_t f = 0; f < frames; ++f)
+      out.stored_hash[f] = engine::InputChecksum::root_hash(root + 3 * f, 3 * sizeof(float));
   }
-
-  read_rows(impl.translation.get(), begin, count, 3, 1, 2, out.root_translation.data(),
-            impl.path + ":/frames/root_translation");
-  for (std::size_t i = 0; i < out.root_translation.size(); ++i) {
-    if (!std::isfinite(out.root_translation[i])) {
+  for (std::size_t i = 0; i < 3 * frames; ++i) {
+    if (!std::isfinite(root[i])) {
       const std::size_t f = i / 3;
-      const float* t = &out.root_translation[3 * f];
-      throw Error(ErrorKind::bad_data, impl.path + ":/frames/root_translation: frame " +
-                                           std::to_string(begin + static_cast<std::int64_t>(f)) +
-                                           " is not finite (" + std::to_string(t[0]) + ", " + std::to_string(t[1]) +
-                                           ", " + std::to_string(t[2]) + ")");
+      double t[3];
+      for (std::size_t c = 0; c < 3; ++c)
+        t[c] = impl.translation_bytes == 8 ? impl.wide[3 * f + c] : static_cast<double>(root[3 * f + c]);
+      reject_root_translation(impl.path, begin + static_cast<std::int64_t>(f), t);
     }
   }
+
+  // rotations: float32 ones are hashed in finish_read; float64 ones are hashed and narrowed here
+  if (impl.direct) return;
+  const std::string rotation_context = impl.path + ":/frames/local_rotation";
+  float* rotation = out.local_rotation.data();
+  if (impl.rotation_bytes != 8) {
+    read_frame_rows(impl.rotation.get(), H5T_NATIVE_FLOAT, begin, count, static_cast<hsize_t>(joints), 4, 3, rotation,
+                    ErrorKind::bad_data, rotation_context);
+    return;
+  }
+  const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+  impl.wide.resize(per_frame * frames);
+  read_frame_rows(impl.rotation.get(), H5T_NATIVE_DOUBLE, begin, count, static_cast<hsize_t>(joints), 4, 3,
+                  impl.wide.data(), ErrorKind::bad_data, rotation_context);
+  for (std::size_t f = 0; f < frames; ++f)
+    out.stored_hash[f] = engine::InputChecksum::frame_hash(impl.wide.data() + f * per_frame,
+                                                           per_frame * sizeof(double), out.stored_hash[f]);
+  for (std::size_t i = 0; i < per_frame * frames; ++i) rotation[i] = static_cast<float>(impl.wide[i]);
+  if (impl.quat_order == QuatOrder::xyzw) xyzw_to_wxyz(rotation, frames * static_cast<std::size_t>(joints));
 }
 
 }  // namespace declash::io

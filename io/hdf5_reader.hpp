@@ -15,6 +15,15 @@
 
 namespace declash::io {
 
+// What the reader accepts beyond the format's types and shapes (README, "File format"). A header that
+// claims more is bad data, refused with the dataset named before anything is allocated for it.
+inline constexpr std::int64_t kMaxJoints = 1024;         // J: the pair tables grow as J^2
+inline constexpr std::int64_t kMaxClips = 10'000'000;    // K: the clip table is held in memory
+inline constexpr float kMaxLengthMeters = 1000.0f;       // |offset component| and sphere radius, m
+// Deflate (gzip) cannot shrink data more than about 1032:1, so a dataset that is only deflated (and
+// shuffled or checksummed) cannot hold more than this many times the file's size.
+inline constexpr std::uint64_t kMaxDeflateRatio = 1032;
+
 // How /frames datasets are stored; a repaired file copies it from its input.
 struct FrameLayout {
   std::int64_t chunk_frames = 1024;  // chunk length along N

@@ -2,7 +2,9 @@
 
 #include <hdf5.h>
 
+#include <cstdint>
 #include <cstring>
+#include <limits>
 
 namespace declash::io::h5 {
 
@@ -14,6 +16,10 @@ struct StringSource {
   bool attribute;
   hid_t type() const { return attribute ? H5Aget_type(object) : H5Dget_type(object); }
   hid_t space() const { return attribute ? H5Aget_space(object) : H5Dget_space(object); }
+  // bytes the variable-length values take in memory (datasets only: attributes have no such query)
+  bool vlen_bytes(hid_t memory_type, hid_t space, hsize_t& bytes) const {
+    return attribute || H5Dvlen_get_buf_size(object, memory_type, space, &bytes) >= 0;
+  }
   herr_t read(hid_t memory_type, void* buffer) const {
     return attribute ? H5Aread(object, memory_type, buffer)
                      : H5Dread(object, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
@@ -27,6 +33,23 @@ std::string unpad(const char* bytes, std::size_t size, H5T_str_t pad) {
   if (pad == H5T_STR_SPACEPAD)
     while (length > 0 && bytes[length - 1] == ' ') --length;
   return std::string(bytes, length);
+}
+
+// the size of the file holding object, or UINT64_MAX when it cannot be told
+std::uint64_t file_bytes_of(hid_t object) {
+  const Handle file(H5Iget_file_id(object));
+  hsize_t size = 0;
+  if (!file.valid() || H5Fget_filesize(file.get(), &size) < 0) return std::numeric_limits<std::uint64_t>::max();
+  return size;
+}
+
+// variable-length strings live uncompressed in the file's heap, and attributes are never compressed,
+// so their bytes cannot exceed the file's: a header claiming more is refused before they are read
+void refuse_more_than_the_file(std::uint64_t bytes, hid_t object, ErrorKind kind, const std::string& context) {
+  const std::uint64_t file_bytes = file_bytes_of(object);
+  if (bytes > file_bytes)
+    throw Error(kind, context + ": claims " + std::to_string(bytes) + " bytes of strings, more than the file (" +
+                          std::to_string(file_bytes) + " bytes) can hold");
 }
 
 std::vector<std::string> read_strings(const StringSource& source, ErrorKind kind, const std::string& context) {
@@ -46,6 +69,9 @@ std::vector<std::string> read_strings(const StringSource& source, ErrorKind kind
   check(H5Tset_cset(memory_type.get(), cset), kind, context, "cannot set the character set");
   if (variable > 0) {
     check(H5Tset_size(memory_type.get(), H5T_VARIABLE), kind, context, "cannot size the string type");
+    hsize_t bytes = 0;
+    if (!source.vlen_bytes(memory_type.get(), space.get(), bytes)) fail(kind, context, "cannot size the strings");
+    refuse_more_than_the_file(bytes, source.object, kind, context);
     std::vector<char*> pointers(count, nullptr);
     check(source.read(memory_type.get(), pointers.data()), kind, context, "cannot read the strings");
     for (char* p : pointers) values.emplace_back(p != nullptr ? p : "");
@@ -56,6 +82,9 @@ std::vector<std::string> read_strings(const StringSource& source, ErrorKind kind
   // fixed length: read whole elements with the file's size and padding, then unpad each
   const std::size_t size = H5Tget_size(file_type.get());
   if (size == 0) fail(kind, context, "string type has size 0");
+  // (a dataset's fixed-length bytes were checked against what it can hold, compressed, when it was opened)
+  if (count > std::numeric_limits<std::uint64_t>::max() / size) fail(kind, context, "claims more than 2^64 bytes");
+  if (source.attribute) refuse_more_than_the_file(count * size, source.object, kind, context);
   const H5T_str_t pad = H5Tget_strpad(file_type.get());
   check(H5Tset_size(memory_type.get(), size), kind, context, "cannot size the string type");
   check(H5Tset_strpad(memory_type.get(), pad), kind, context, "cannot set the string padding");

@@ -78,12 +78,16 @@ struct Hdf5Writer::Impl {
   Handle dcpl;  // small datasets: contiguous, no time stamps
   Handle rotation;
   Handle translation;
+  // a derived file's float64 input datasets, reread for the values a run leaves as they were
+  Handle stored_rotation;
+  Handle stored_translation;
   std::array<Handle, kStatColumns> stat_columns;
   std::int64_t next_frame = 0;
   bool finished = false;
 
   // reused between writes: the frames in file order, and one statistics column
   std::vector<float> rotation_buffer;
+  std::vector<double> wide_buffer;
   std::vector<float> float_column;
   std::vector<std::int32_t> int_column;
   std::vector<std::uint8_t> byte_column;
@@ -107,6 +111,8 @@ struct Hdf5Writer::Impl {
   void create_stat_columns();
   void write_rows(hid_t dataset, hid_t memory_type, std::int64_t begin, std::int64_t count, hsize_t row_a,
                   hsize_t row_b, int rank, const void* data, const std::string& object);
+  void write_frame_rows(hid_t dataset, hid_t stored, std::int64_t begin, std::int64_t count, hsize_t row_a,
+                        hsize_t row_b, int rank, const float* data, const std::string& object);
   void write_statistics(const engine::RunSummary& summary);
   void write_provenance(const engine::RunSummary* summary);
   void close_all();
@@ -248,20 +254,24 @@ void Hdf5Writer::Impl::write_derived_layout() {
                                                 "cannot open the input's group");
   const Handle group = create_group(file.get(), "frames", "/frames");
   h5::copy_attributes(source_frames.get(), group.get(), where("/frames"));
-  // the frame datasets: the input's dataspace, chunking and filters, stored as float32
-  auto recreate = [&](hid_t in, const char* name) {
+  // the frame datasets: the input's dataspace, chunking, filters and element type (float64 stays float64)
+  auto recreate = [&](hid_t in, const char* name, Handle& stored) {
     const std::string object = std::string("/frames/") + name;
     const Handle space = h5::check_handle(H5Dget_space(in), kWrite, where(object), "cannot read the input's dataspace");
     const Handle plist = h5::check_handle(H5Dget_create_plist(in), kWrite, where(object), "cannot read the input's plist");
+    const Handle type = h5::check_handle(H5Dget_type(in), kWrite, where(object), "cannot read the input's type");
     h5::check(H5Pset_obj_track_times(plist.get(), 0), kWrite, where(object), "cannot disable time stamps");
     Handle out = h5::check_handle(
-        H5Dcreate2(group.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), frame_dapl().get()), kWrite,
+        H5Dcreate2(group.get(), name, type.get(), space.get(), H5P_DEFAULT, plist.get(), frame_dapl().get()), kWrite,
         where(object), "cannot create the dataset");
     h5::copy_attributes(in, out.get(), where(object));
+    if (H5Tget_size(type.get()) > sizeof(float))
+      stored = h5::check_handle(H5Dopen2(source_frames.get(), name, H5P_DEFAULT), ErrorKind::bad_data,
+                                input_path + ":" + object, "cannot open");
     return out;
   };
-  rotation = recreate(input->rotation.get(), "local_rotation");
-  translation = recreate(input->translation.get(), "root_translation");
+  rotation = recreate(input->rotation.get(), "local_rotation", stored_rotation);
+  translation = recreate(input->translation.get(), "root_translation", stored_translation);
   // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
     if (name != "local_rotation" && name != "root_translation")
@@ -303,6 +313,34 @@ void Hdf5Writer::Impl::write_rows(hid_t dataset, hid_t memory_type, std::int64_t
   h5::check(H5Dwrite(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data), kWrite,
             where(object),
             ("cannot write frames [" + std::to_string(begin) + ", " + std::to_string(begin + count) + ")").c_str());
+}
+
+// Frames into a /frames dataset. A float32 dataset takes the run's values (for any byte order, a lossless
+// conversion). A float64 one (stored valid) is reread from the input: each quaternion or root position
+// whose float32 value is the float32 rounding of the input's, bit for bit (a run leaves it as it was),
+// is written from the input's own float64 value; a changed one gets the run's value, widened exactly.
+void Hdf5Writer::Impl::write_frame_rows(hid_t dataset, hid_t stored, std::int64_t begin, std::int64_t count,
+                                        hsize_t row_a, hsize_t row_b, int rank, const float* data,
+                                        const std::string& object) {
+  if (stored < 0) {
+    write_rows(dataset, H5T_NATIVE_FLOAT, begin, count, row_a, row_b, rank, data, object);
+    return;
+  }
+  const std::size_t group = rank == 3 ? static_cast<std::size_t>(row_b) : static_cast<std::size_t>(row_a);
+  const std::size_t values = static_cast<std::size_t>(count) * static_cast<std::size_t>(row_a * row_b);
+  wide_buffer.resize(values);
+  read_frame_rows(stored, H5T_NATIVE_DOUBLE, begin, count, row_a, row_b, rank, wide_buffer.data(), ErrorKind::bad_data,
+                  input_path + ":" + object);
+  for (std::size_t i = 0; i < values; i += group) {
+    bool unchanged = true;
+    for (std::size_t c = 0; c < group; ++c) {
+      const float narrowed = static_cast<float>(wide_buffer[i + c]);  // as the reader narrowed it
+      unchanged = unchanged && std::memcmp(&narrowed, &data[i + c], sizeof(float)) == 0;
+    }
+    if (!unchanged)
+      for (std::size_t c = 0; c < group; ++c) wide_buffer[i + c] = static_cast<double>(data[i + c]);
+  }
+  write_rows(dataset, H5T_NATIVE_DOUBLE, begin, count, row_a, row_b, rank, wide_buffer.data(), object);
 }
 
 // /stats/clips, /stats/pairs and /masks from the run's summary
@@ -436,6 +474,8 @@ void Hdf5Writer::Impl::close_all() {
   for (Handle& column : stat_columns) column.reset();
   rotation.reset();
   translation.reset();
+  stored_rotation.reset();
+  stored_translation.reset();
   dcpl.reset();
   gcpl.reset();
   file.reset();
@@ -443,7 +483,7 @@ void Hdf5Writer::Impl::close_all() {
 
 Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& header, const WriteOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   impl.path = path;
   impl.options = options;
@@ -463,7 +503,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& head
 
 Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const WriteOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   impl.path = path;
   impl.options = options;
@@ -495,7 +535,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
 }
 
 Hdf5Writer::~Hdf5Writer() {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   if (impl.finished) return;
   impl.abandon();
@@ -510,7 +550,7 @@ void Hdf5Writer::Impl::abandon() {
 }
 
 void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   DECLASH_ASSERT(!impl.finished && block.begin == impl.next_frame);
   DECLASH_ASSERT(block.count >= 0 && block.begin <= impl.header.num_frames - block.count);
@@ -534,10 +574,10 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
       }
       rotation = out;
     }
-    impl.write_rows(impl.rotation.get(), H5T_NATIVE_FLOAT, block.begin, count, static_cast<hsize_t>(joints), 4, 3,
-                    rotation, "/frames/local_rotation");
-    impl.write_rows(impl.translation.get(), H5T_NATIVE_FLOAT, block.begin, count, 3, 1, 2,
-                    block.root_translation.data(), "/frames/root_translation");
+    impl.write_frame_rows(impl.rotation.get(), impl.stored_rotation.get(), block.begin, count,
+                          static_cast<hsize_t>(joints), 4, 3, rotation, "/frames/local_rotation");
+    impl.write_frame_rows(impl.translation.get(), impl.stored_translation.get(), block.begin, count, 3, 1, 2,
+                          block.root_translation.data(), "/frames/root_translation");
   }
 
   if (impl.writes_stats()) {
@@ -581,7 +621,7 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
 }
 
 void Hdf5Writer::finish(const engine::RunSummary& summary) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope library;
   Impl& impl = *impl_;
   DECLASH_ASSERT(!impl.finished && impl.next_frame == impl.header.num_frames);
   if (impl.writes_stats()) {
@@ -595,6 +635,8 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   for (Handle& column : impl.stat_columns) column.reset();
   impl.rotation.reset();
   impl.translation.reset();
+  impl.stored_rotation.reset();
+  impl.stored_translation.reset();
   impl.dcpl.reset();
   impl.gcpl.reset();
   if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);

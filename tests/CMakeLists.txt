@@ -18,7 +18,11 @@ endfunction()
 
 declash_test_suite(engine declash_engine declash_datasets)
 if(TARGET declash_io)
-  declash_test_suite(io declash_io declash_datasets HDF5::HDF5)
+  declash_test_suite(io declash_pipeline declash_io declash_datasets HDF5::HDF5)
+  # the io suite again with every libhdf5 call behind io's own lock, as for a libhdf5 that is not
+  # thread-safe (h5::check asserts that the calling thread holds it)
+  gtest_discover_tests(io_tests TEST_PREFIX "hdf5_locked." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 ENVIRONMENT "DECLASH_HDF5_LOCK=1")
 endif()
 if(TARGET declash_pipeline AND TARGET declash_io)
   declash_test_suite(pipeline declash_pipeline declash_io declash_datasets)

@@ -1,7 +1,9 @@
 #pragma once
 // The input checksum recorded in provenance: FNV-1a over 64-bit words of the skeleton, combined with
 // FNV-1a over the per-frame hashes in frame order. Hashing each frame on its own lets the parallel stage
-// do the work, and makes the value independent of how frames are split into shards.
+// do the work, and makes the value independent of how frames are split into shards. A frame is hashed
+// as its source stores it (an HDF5 file: its own precision and component order, so a float64 file
+// hashes its float64 values), which a source hands over in FrameBlock::stored_hash.
 
 #include <cstdint>
 #include <cstring>
@@ -62,29 +64,59 @@ class InputChecksum {
     skeleton_.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
   }
 
-  // The hash of one frame: FNV-1a over the 64-bit words of its J quaternions in four interleaved lanes
-  // (word i to lane i % 4, so four multiply chains run side by side instead of one), then the four
-  // lanes and the root translation folded by StreamHash. Computed by the parallel stage, so the serial
-  // reader does not pay for hashing.
-  static std::uint64_t frame_hash(const float* rotation, int joints, const float* root_translation) {
+  // The hash of one frame as stored: FNV-1a over the 64-bit words of its rotation bytes (J quaternions,
+  // 16 bytes each in float32, 32 in float64) in four interleaved lanes (word i to lane i % 4, so four
+  // multiply chains run side by side instead of one), then the four lanes and root_hash folded by
+  // StreamHash. Computed off the serial reader where the source allows it. rotation_bytes % 8 == 0.
+  static std::uint64_t frame_hash(const void* rotation, std::size_t rotation_bytes, std::uint64_t root_hash) {
     constexpr std::uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
+    const auto* bytes = static_cast<const unsigned char*>(rotation);
     std::uint64_t lane[4] = {kBasis, kBasis ^ 1, kBasis ^ 2, kBasis ^ 3};
-    const std::size_t words = static_cast<std::size_t>(joints) * 2;  // 16 bytes per quaternion
+    const std::size_t words = rotation_bytes / 8;
     std::size_t i = 0;
     for (; i + 4 <= words; i += 4) {
       std::uint64_t w[4];
-      std::memcpy(w, rotation + 2 * i, sizeof w);
+      std::memcpy(w, bytes + 8 * i, sizeof w);
       for (std::size_t k = 0; k < 4; ++k) lane[k] = (lane[k] ^ w[k]) * kPrime;
     }
     for (; i < words; ++i) {
       std::uint64_t w;
-      std::memcpy(&w, rotation + 2 * i, sizeof w);
+      std::memcpy(&w, bytes + 8 * i, sizeof w);
       lane[i % 4] = (lane[i % 4] ^ w) * kPrime;
     }
     StreamHash h;
     h.add_bytes(lane, sizeof lane);
-    h.add_bytes(root_translation, 3 * sizeof(float));
+    h.add_bytes(&root_hash, sizeof root_hash);
     return h.value();
+  }
+
+  // The hash of one frame's root translation as stored (3 float32 or 3 float64), for frame_hash.
+  static std::uint64_t root_hash(const void* root_translation, std::size_t bytes) {
+    StreamHash h;
+    h.add_bytes(root_translation, bytes);
+    return h.value();
+  }
+
+  // A frame held as the engine's float32 values (a source without stored bytes of its own).
+  static std::uint64_t frame_hash(const float* rotation, int joints, const float* root_translation) {
+    return frame_hash(rotation, static_cast<std::size_t>(joints) * 4 * sizeof(float),
+                      root_hash(root_translation, 3 * sizeof(float)));
+  }
+
+  // out[i] = the hash of frame first + i of block, i < count: the source's hash of its stored bytes
+  // where it gave one (FrameBlock::stored_hash), else the hash of the float32 values in the block.
+  static void hash_frames(const FrameBlock& block, int joints, std::int64_t first, std::int64_t count,
+                          std::uint64_t* out) {
+    const auto skip = static_cast<std::size_t>(first - block.begin);
+    const auto n = static_cast<std::size_t>(count);
+    if (block.stored_hash.size() == static_cast<std::size_t>(block.count)) {
+      std::memcpy(out, block.stored_hash.data() + skip, n * sizeof(std::uint64_t));
+      return;
+    }
+    const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+    for (std::size_t f = 0; f < n; ++f)
+      out[f] = frame_hash(block.local_rotation.data() + (skip + f) * per_frame, joints,
+                          block.root_translation.data() + (skip + f) * 3);
   }
 
   // Frame hashes must arrive in frame order, each frame once.

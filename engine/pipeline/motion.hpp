@@ -30,10 +30,14 @@ struct FrameBlock {
   std::int64_t count = 0;                // frames held
   std::vector<float> local_rotation;     // [count][J][4] wxyz
   std::vector<float> root_translation;   // [count][3]
+  // [count] InputChecksum::frame_hash of each frame as the source stores it (its own precision and
+  // order), or empty: then the checksum hashes the float32 values above. resize() empties it.
+  std::vector<std::uint64_t> stored_hash;
 
   // Sizes the arrays for count frames of J joints; keeps capacity, so reuse allocates nothing.
   void resize(std::int64_t frames, int joints) {
     count = frames;
+    stored_hash.clear();
     local_rotation.resize(static_cast<std::size_t>(frames) * static_cast<std::size_t>(joints) * 4);
     root_translation.resize(static_cast<std::size_t>(frames) * 3);
   }

@@ -161,12 +161,8 @@ class ShardRunner {
 
 // hashes the core frames as read, before compute changes them
 void hash_core_frames(ShardSlot& slot, int joints) {
-  const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
-  const std::size_t skip = static_cast<std::size_t>(slot.begin - slot.frames.begin);
   slot.frame_hash.resize(static_cast<std::size_t>(slot.count));
-  for (std::size_t f = 0; f < slot.frame_hash.size(); ++f)
-    slot.frame_hash[f] = InputChecksum::frame_hash(slot.frames.local_rotation.data() + (skip + f) * per_frame, joints,
-                                                   slot.frames.root_translation.data() + (skip + f) * 3);
+  InputChecksum::hash_frames(slot.frames, joints, slot.begin, slot.count, slot.frame_hash.data());
 }
 
 }  // namespace

@@ -219,9 +219,10 @@ inline RawFile motion_file(const engine::MotionData& data, QuatOrder order, hid_
   return file;
 }
 
-// Writes a raw file with the plain C API (fails the test on any HDF5 error).
-inline void write_raw(const std::string& path, const RawFile& raw) {
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+// Writes a raw file with the plain C API (fails the test on any HDF5 error); fapl chooses, e.g., the
+// file format's version bounds.
+inline void write_raw(const std::string& path, const RawFile& raw, hid_t fapl = H5P_DEFAULT) {
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   ASSERT_GE(file, 0) << path;
   const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
   H5Pset_create_intermediate_group(lcpl, 1);

@@ -175,7 +175,7 @@ TEST(Hdf5Writer, StringsAreVariableLengthUtf8) {
   EXPECT_EQ(raw.string_attribute("/provenance", "command"), std::vector<std::string>{"generate"});
 }
 
-TEST(Hdf5Writer, DerivedFileKeepsQuatOrderChunkingAndFiltersAsFloat32) {
+TEST(Hdf5Writer, DerivedFileKeepsQuatOrderChunkingFiltersAndFloat64) {
   const std::uint32_t seed = 23;
   SCOPED_TRACE("seed " + std::to_string(seed));
   const engine::MotionData data = testing::random_motion(seed, {50, 31});
@@ -207,10 +207,58 @@ TEST(Hdf5Writer, DerivedFileKeepsQuatOrderChunkingAndFiltersAsFloat32) {
   EXPECT_TRUE(output.layout().shuffle);
   expect_same_motion(read_all(output), data);
   const RawReader check(output_path);
-  EXPECT_EQ(check.type("/frames/local_rotation"), (std::pair<H5T_class_t, std::size_t>{H5T_FLOAT, 4}));
-  EXPECT_EQ(check.type("/frames/root_translation"), (std::pair<H5T_class_t, std::size_t>{H5T_FLOAT, 4}));
+  // nothing narrowed: the frames keep the input's float64 (tests/io/hdf5_float64_test.cpp has the values)
+  EXPECT_EQ(check.type("/frames/local_rotation"), (std::pair<H5T_class_t, std::size_t>{H5T_FLOAT, 8}));
+  EXPECT_EQ(check.type("/frames/root_translation"), (std::pair<H5T_class_t, std::size_t>{H5T_FLOAT, 8}));
   // the input's float64 skeleton is copied as it is
   EXPECT_EQ(check.type("/skeleton/local_translation"), (std::pair<H5T_class_t, std::size_t>{H5T_FLOAT, 8}));
+}
+
+// A root attribute the output cannot hold: 10,000 strings (160 kB of heap references) fit an input
+// written in HDF5's 1.8 format (dense attribute storage), not a repaired file in the default format,
+// whose object headers take at most 64 kB. The copy fails after H5Aread allocated every string: the
+// error names the attribute, no temporary is left, and the strings are freed (the scope guard in
+// io/hdf5_copy.cpp; the asan preset's leak checker fails this test without it).
+TEST(Hdf5Writer, FailedAttributeCopyNamesTheAttributeAndLeaksNothing) {
+  const engine::MotionData data = testing::random_motion(31, {8});
+  TempDir dir;
+  const std::string input_path = dir.file("in.h5");
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+  testing::write_raw(input_path, testing::motion_file(data, QuatOrder::xyzw), fapl);
+  {
+    const hid_t file = H5Fopen(input_path.c_str(), H5F_ACC_RDWR, fapl);
+    ASSERT_GE(file, 0);
+    std::vector<std::string> notes(10000);
+    std::vector<const char*> pointers;
+    for (std::size_t i = 0; i < notes.size(); ++i) {
+      notes[i] = "note " + std::to_string(i);
+      pointers.push_back(notes[i].c_str());
+    }
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    const hsize_t n = notes.size();
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t attribute = H5Acreate2(file, "notes", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(attribute, 0);
+    ASSERT_GE(H5Awrite(attribute, type, pointers.data()), 0);
+    H5Aclose(attribute);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Fclose(file);
+  }
+  H5Pclose(fapl);
+  const Hdf5Reader input(input_path);
+  const TempDir out;
+  WriteOptions options;
+  options.mode = WriteMode::repaired;
+  try {
+    Hdf5Writer writer(out.file("out.h5"), input, options);
+    ADD_FAILURE() << "the attribute was copied: this test no longer provokes a failed copy";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/ attribute notes: cannot create"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(out.entries().empty());
 }
 
 TEST(Hdf5Writer, DerivedFileCopiesUnknownObjectsAndAttributes) {

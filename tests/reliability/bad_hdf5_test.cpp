@@ -9,6 +9,8 @@
 #include <functional>
 #include <random>
 
+#include "io/error.hpp"
+#include "io/hdf5_reader.hpp"
 #include "tests/reliability/declash_process.hpp"
 #include "tests/reliability/hdf5_edit.hpp"
 
@@ -411,6 +413,171 @@ TEST_F(BadHdf5, MissingOrUnreadableInputExit66) {
   const std::string locked = copy_base("locked.h5");
   fs::permissions(locked, fs::perms::none);
   expect_refused(locked, kExitNoInput, "", /*also_info=*/true);
+}
+
+// Hostile sizes: a header that claims more clips, joints, frames or string bytes than the file can
+// hold, or an absurd but finite skeleton. Each is bad data (exit 65, the dataset named), refused before
+// anything is allocated for it: a claimed 10^12 clips used to be std::bad_alloc, exit 70. Each row goes
+// through the binary and through the reader in this process.
+struct HostileSize {
+  const char* name;
+  std::function<void(H5Edit&)> apply;
+  const char* dataset;  // named in the message
+  const char* why;      // and this part of the reason
+};
+
+std::vector<HostileSize> hostile_sizes(int joints) {
+  const auto J = static_cast<hsize_t>(joints);
+  auto set_value = [](const char* name, std::size_t index, double value) {
+    return [name, index, value](H5Edit& f) {
+      std::vector<double> v = f.read_doubles(name);
+      v[index] = value;
+      f.write_doubles(name, v);
+    };
+  };
+  auto vlen_string = [] {
+    const hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    return t;
+  };
+  return {
+      {"10^12 clips",
+       [=](H5Edit& f) { f.replace_unwritten("/clips/name", vlen_string(), {1'000'000'000'000}, 4096, true); },
+       "/clips/name", "clips (K), more than the 10000000"},
+      {"5 million clips in a small file",
+       [=](H5Edit& f) { f.replace_unwritten("/clips/name", vlen_string(), {5'000'000}, 4096); }, "/clips/name",
+       "more than the file"},
+      {"10^12 joints", [=](H5Edit& f) { f.replace_unwritten("/skeleton/node_names", vlen_string(), {1'000'000'000'000}, 4096); },
+       "/skeleton/node_names", "joints (J), more than the 1024"},
+      {"a million joints", [=](H5Edit& f) { f.replace_unwritten("/skeleton/node_names", vlen_string(), {1'000'000}); },
+       "/skeleton/node_names", "joints (J), more than the 1024"},
+      {"2000 joints",
+       [=](H5Edit& f) {
+         std::vector<std::string> names;
+         for (int j = 0; j < 2000; ++j) names.push_back("j" + std::to_string(j));
+         f.replace_strings("/skeleton/node_names", names);
+       },
+       "/skeleton/node_names", "2000 joints (J), more than the 1024"},
+      {"10^12 frames",
+       [=](H5Edit& f) { f.replace_unwritten("/frames/local_rotation", H5T_IEEE_F32LE, {1'000'000'000'000, J, 4}, 1024); },
+       "/frames/local_rotation", "more than the file"},
+      {"10^9 frames, deflated",
+       [=](H5Edit& f) {
+         f.replace_unwritten("/frames/local_rotation", H5T_IEEE_F32LE, {1'000'000'000, J, 4}, 1024, true);
+       },
+       "/frames/local_rotation", "more than the file"},
+      {"2^62 frames of float64",
+       [=](H5Edit& f) { f.replace_unwritten("/frames/local_rotation", H5T_IEEE_F64LE, {hsize_t{1} << 62, J, 4}, 1024); },
+       "/frames/local_rotation", "over 2^64"},
+      {"names of 1 GiB each",
+       [=](H5Edit& f) {
+         const hid_t t = H5Tcopy(H5T_C_S1);
+         H5Tset_size(t, std::size_t{1} << 30);
+         f.replace_unwritten("/skeleton/node_names", t, {J}, 1, true);
+       },
+       "/skeleton/node_names", "more than the file"},
+      {"offset 1e30", set_value("/skeleton/local_translation", 7 * 3 + 1, 1e30), "/skeleton/local_translation",
+       "joint 7"},
+      {"root offset -2e3", set_value("/skeleton/local_translation", 0, -2e3), "/skeleton/local_translation",
+       "joint 0"},
+      {"offset 1e300 in float64",
+       [=](H5Edit& f) {
+         std::vector<double> t = f.read_doubles("/skeleton/local_translation");
+         t[5 * 3 + 2] = 1e300;
+         f.replace_numeric("/skeleton/local_translation", H5T_IEEE_F64LE, {J, 3}, t);
+       },
+       "/skeleton/local_translation", "joint 5"},
+      {"sphere radius 5e3",
+       [=](H5Edit& f) {
+         std::vector<double> r(J, 0.05);
+         r[9] = 5e3;
+         f.replace_numeric("/skeleton/sphere_radius", H5T_IEEE_F32LE, {J}, r);
+       },
+       "/skeleton/sphere_radius", "joint 9"},
+      {"clip offset 1e30",
+       [=](H5Edit& f) {
+         std::vector<double> o(3 * J * 3, 0.1);
+         o[2 * J * 3 + 4 * 3] = 1e30;
+         f.replace_numeric("/clips/local_translation", H5T_IEEE_F32LE, {3, J, 3}, o);
+       },
+       "/clips/local_translation", "clip 2"},
+  };
+}
+
+TEST_F(BadHdf5, HostileSizesExit65NamingTheDatasetBeforeAllocating) {
+  int index = 0;
+  for (const HostileSize& h : hostile_sizes(kJoints)) {
+    SCOPED_TRACE(h.name);
+    const std::string path = copy_base("hostile-" + std::to_string(index++) + ".h5");
+    {
+      H5Edit file(path);
+      h.apply(file);
+    }
+    ASSERT_LT(fs::file_size(path), 16u << 20) << "the claim must not come with the bytes";
+    expect_refused(path, kExitDataError, std::string(h.dataset) + ": ", /*also_info=*/true);
+    const ProcessResult r = run_declash({"info", path});
+    EXPECT_NE(r.err.find(h.why), std::string::npos) << r.err;
+    try {
+      io::Hdf5Reader reader(path);
+      ADD_FAILURE() << "the reader accepted it";
+    } catch (const io::Error& e) {
+      EXPECT_EQ(e.kind(), io::ErrorKind::bad_data) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(h.dataset) + ": "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(h.why), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The largest values the caps allow are accepted: 1000 m offsets and a 1024-joint chain.
+TEST_F(BadHdf5, SizesAtTheCapsAreAccepted) {
+  const std::string path = (dir_->path() / "at-the-caps.h5").string();
+  {
+    // a chain of 1024 joints, 1 frame, 1 clip; the last offset exactly 1000 m
+    const auto J = static_cast<hsize_t>(io::kMaxJoints);
+    write_bytes(path, *base_bytes_);
+    H5Edit f(path);
+    std::vector<std::string> names;
+    std::vector<double> parents, offsets(3 * J, 0.0), rotation(J * 4, 0.0);
+    for (hsize_t j = 0; j < J; ++j) {
+      names.push_back("j" + std::to_string(j));
+      parents.push_back(static_cast<double>(j) - 1.0);
+      offsets[3 * j + 1] = 0.01;
+      rotation[4 * j] = 1.0;
+    }
+    offsets[3 * (J - 1)] = 1000.0;
+    f.replace_strings("/skeleton/node_names", names);
+    f.replace_numeric("/skeleton/parent_indices", H5T_STD_I32LE, {J}, parents);
+    f.replace_numeric("/skeleton/local_translation", H5T_IEEE_F32LE, {J, 3}, offsets);
+    if (f.exists("/clips/local_translation")) f.remove("/clips/local_translation");
+    if (f.exists("/skeleton/sphere_radius")) f.remove("/skeleton/sphere_radius");
+    f.replace_numeric("/frames/local_rotation", H5T_IEEE_F32LE, {1, J, 4}, rotation);
+    f.replace_numeric("/frames/root_translation", H5T_IEEE_F32LE, {1, 3}, {0, 0, 0});
+    f.replace_strings("/clips/name", {"one"});
+    f.replace_numeric("/clips/start", H5T_STD_I64LE, {1}, {0});
+    f.replace_numeric("/clips/length", H5T_STD_I64LE, {1}, {1});
+    f.replace_numeric("/clips/fps", H5T_IEEE_F32LE, {1}, {30});
+  }
+  const io::Hdf5Reader reader(path);
+  EXPECT_EQ(reader.header().num_joints(), io::kMaxJoints);
+  const ProcessResult r = run_declash({"info", path});
+  EXPECT_TRUE(exited_with(r, {0})) << r.describe();
+}
+
+// libhdf5 behind io's own lock (what a libhdf5 built without thread safety gets) gives the same bytes
+// as the library's own locking: a repair on 2 threads, read and write stages running at once.
+TEST_F(BadHdf5, LockedLibhdf5PathGivesIdenticalOutput) {
+  const ScratchDir out_dir("locked");
+  std::string bytes[2];
+  for (int locked = 0; locked < 2; ++locked) {
+    const std::string out = (out_dir.path() / ("out" + std::to_string(locked) + ".h5")).string();
+    const ProcessResult r =
+        run_declash({"repair", base_, "-o", out, "-q", "--threads", "2", "--shard-frames", "32"},
+                    with_env({"SOURCE_DATE_EPOCH=0", std::string("DECLASH_HDF5_LOCK=") + (locked ? "1" : "0")}));
+    ASSERT_TRUE(exited_with(r, {0})) << r.describe();
+    bytes[locked] = read_bytes(out);
+  }
+  EXPECT_FALSE(bytes[0].empty());
+  EXPECT_TRUE(bytes[0] == bytes[1]) << "the locked path changed the output";
 }
 
 // Valid variations the format allows (DESIGN §2): float64 frames, other integer widths.

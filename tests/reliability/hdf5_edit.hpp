@@ -99,6 +99,22 @@ class H5Edit {
       h5_ok(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "write " + name);
   }
 
+  // deletes name (if present) and creates it with file type `type` and shape dims but writes nothing:
+  // a header that claims an extent (10^12 clips) without the bytes behind it. Chunked (chunk_rows rows
+  // along dims[0], deflated when gzip), so that libhdf5 allocates nothing for the claim either.
+  void replace_unwritten(const std::string& name, hid_t type, const std::vector<hsize_t>& shape,
+                         hsize_t chunk_rows = 1, bool gzip = false) {
+    if (exists(name)) remove(name);
+    const H5Id space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose, "space");
+    const H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dcpl");
+    std::vector<hsize_t> chunk = shape;
+    chunk[0] = chunk_rows;
+    h5_ok(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), "chunk " + name);
+    if (gzip) h5_ok(H5Pset_deflate(dcpl.get(), 6), "deflate " + name);
+    const H5Id dataset(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                       H5Dclose, "create " + name);
+  }
+
   // deletes name (if present) and creates it as a 1-D variable-length UTF-8 string dataset
   void replace_strings(const std::string& name, const std::vector<std::string>& values) {
     if (exists(name)) remove(name);
