@@ -624,6 +624,8 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
   DECLASH_ASSERT(!impl.finished && impl.next_frame == impl.header.num_frames);
+  impl.stored_rotation.reset();  // every frame is written: the input is no longer read
+  impl.stored_translation.reset();
   if (impl.writes_stats()) {
     impl.write_statistics(summary);
     impl.write_provenance(&summary);
@@ -635,8 +637,6 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   for (Handle& column : impl.stat_columns) column.reset();
   impl.rotation.reset();
   impl.translation.reset();
-  impl.stored_rotation.reset();
-  impl.stored_translation.reset();
   impl.dcpl.reset();
   impl.gcpl.reset();
   if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "engine/pipeline/run_pipeline.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 #include "tests/io/hdf5_test_files.hpp"
@@ -202,6 +203,69 @@ with h5py.File(sys.argv[1], "w") as f:
   EXPECT_EQ(block.local_rotation[4 * 3 + 1], 1.0f);  // frame 2, joint 3: x = 1
   EXPECT_EQ(block.local_rotation[4 * 3 + 0], 0.0f);
   EXPECT_EQ(block.root_translation[3], 9.0f);          // frame 3, x
+}
+
+// An h5py file as numpy writes it (float64 everywhere, full-precision unit quaternions, a pose with a
+// forearm folded through the neck in frame 4), repaired with the seed method (no temporal falloff):
+// h5py reads float64 back, every frame the run kept clean equal to the input bit for bit
+// (np.array_equal on float64), and the colliding frame changed.
+TEST(Hdf5H5py, H5pyFloat64FileIsRepairedAsFloat64) {
+  const std::string python = python_with_h5py();
+  if (python.empty()) GTEST_SKIP() << "no python3 on this machine can import h5py (Debian: python3-h5py)";
+  TempDir dir;
+  const std::string input = dir.file("numpy.h5"), output = dir.file("numpy.repaired.h5");
+  const std::string write_script = dir.file("write.py"), check_script = dir.file("check.py");
+  std::ofstream(write_script) << R"(
+import sys, h5py, numpy as np
+rng = np.random.default_rng(3)
+with h5py.File(sys.argv[1], "w") as f:
+    f.attrs["format"] = "declash.motion"
+    f.attrs["format_version"] = 1
+    f.attrs["quat_order"] = "wxyz"
+    f["skeleton/node_names"] = ["root", "spine", "head", "shoulder", "elbow", "hand"]
+    f["skeleton/parent_indices"] = np.array([-1, 0, 1, 1, 3, 4])
+    f["skeleton/local_translation"] = np.array([[0, 1, 0], [0, .3, 0], [0, .25, 0], [.2, 0, 0], [.3, 0, 0], [.6, 0, 0]])
+    f["clips/name"] = ["a"]
+    f["clips/start"] = np.array([0])
+    f["clips/length"] = np.array([8])
+    f["clips/fps"] = np.array([30.0])
+    q = np.zeros((8, 6, 4)); q[..., 0] = 1
+    q += rng.normal(0, 1e-3, q.shape)          # small full-precision wobbles: arm stays out to the side
+    c, s = np.cos(1.48), np.sin(1.48)          # frame 4: the elbow folds the forearm through the neck
+    q[4, 4] = [c, 0, 0, s]
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    f["frames/local_rotation"] = q
+    f["frames/root_translation"] = rng.normal(0, 1, (8, 3))
+)";
+  std::ofstream(check_script) << R"(
+import sys, h5py, numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+qa, qb = a["frames/local_rotation"][()], b["frames/local_rotation"][()]
+status = b["stats/frames/status"][()]
+print("dtype", b["frames/local_rotation"].dtype, b["frames/root_translation"].dtype)
+print("clean_equal", bool(np.array_equal(qa[status == 0], qb[status == 0])), int((status == 0).sum()))
+print("root_equal", bool(np.array_equal(a["frames/root_translation"][()], b["frames/root_translation"][()])))
+print("frame4_changed", bool(not np.array_equal(qa[4], qb[4])), int(status[4]))
+)";
+  std::string out;
+  ASSERT_EQ(run(python + " " + write_script + " " + input + " 2>&1", out), 0) << out;
+  {
+    Hdf5Reader reader(input);
+    WriteOptions options;
+    options.mode = WriteMode::repaired;
+    Hdf5Writer writer(output, reader, options);
+    engine::PipelineOptions pipeline;
+    pipeline.repair = true;
+    engine::Params params;
+    params.method = engine::Method::seed;
+    engine::run_pipeline(reader, writer, params, pipeline);
+  }
+  ASSERT_EQ(run(python + " " + check_script + " " + input + " " + output + " 2>&1", out), 0) << out;
+  const auto v = parse_lines(out);
+  EXPECT_EQ(v.at("dtype"), "float64 float64");
+  EXPECT_EQ(v.at("clean_equal"), "True 7") << out;
+  EXPECT_EQ(v.at("root_equal"), "True");
+  EXPECT_EQ(v.at("frame4_changed").substr(0, 4), "True") << out;
 }
 
 TEST(Hdf5H5py, H5dumpAcceptsTheFile) {
