@@ -1,6 +1,7 @@
 #include "io/hdf5_writer.hpp"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 
@@ -218,7 +219,7 @@ TEST(Hdf5Writer, DerivedFileKeepsQuatOrderChunkingFiltersAndFloat64) {
 // written in HDF5's 1.8 format (dense attribute storage), not a repaired file in the default format,
 // whose object headers take at most 64 kB. The copy fails after H5Aread allocated every string: the
 // error names the attribute, no temporary is left, and the strings are freed (the scope guard in
-// io/hdf5_copy.cpp; the asan preset's leak checker fails this test without it).
+// io/hdf5_copy.cpp), which malloc's count of bytes in use shows.
 TEST(Hdf5Writer, FailedAttributeCopyNamesTheAttributeAndLeaksNothing) {
   const engine::MotionData data = testing::random_motion(31, {8});
   TempDir dir;
@@ -252,13 +253,28 @@ TEST(Hdf5Writer, FailedAttributeCopyNamesTheAttributeAndLeaksNothing) {
   const TempDir out;
   WriteOptions options;
   options.mode = WriteMode::repaired;
-  try {
-    Hdf5Writer writer(out.file("out.h5"), input, options);
-    ADD_FAILURE() << "the attribute was copied: this test no longer provokes a failed copy";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("/ attribute notes: cannot create"), std::string::npos) << e.what();
-  }
-  EXPECT_TRUE(out.entries().empty());
+  auto attempt = [&] {
+    try {
+      Hdf5Writer writer(out.file("out.h5"), input, options);
+      ADD_FAILURE() << "the attribute was copied: this test no longer provokes a failed copy";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("/ attribute notes: cannot create"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(out.entries().empty());
+  };
+  // bytes in use by malloc after libhdf5's free lists are returned (glibc; zero under ASan, whose
+  // allocator does not count, and whose leak checker cannot see this leak: tools/lsan.supp suppresses
+  // allocations made in H5T__conv_vlen)
+  auto in_use = [] {
+    H5garbage_collect();
+    return static_cast<std::int64_t>(mallinfo2().uordblks);
+  };
+  attempt();  // first use: libhdf5 builds its type conversion paths
+  const std::int64_t before = in_use();
+  for (int i = 0; i < 3; ++i) attempt();
+  const std::int64_t grown = in_use() - before;
+  // leaking the strings would keep 3 x 10,000 malloc blocks of at least 32 bytes: 960 kB
+  EXPECT_LT(grown, 200 * 1024) << "the strings read for the failed copy were not freed";
 }
 
 TEST(Hdf5Writer, DerivedFileCopiesUnknownObjectsAndAttributes) {
