@@ -11,6 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
@@ -26,6 +27,7 @@ struct CheckRepairOptions {
   std::string input;
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
+  bool force = false;
 };
 
 // Detection without --frames-out writes nothing.
@@ -35,18 +37,13 @@ class NullSink final : public engine::FrameSink {
   void finish(const engine::RunSummary&) override {}
 };
 
-void refuse_output_over_input(const std::string& input, const std::string& output) {
-  std::error_code error;
-  const bool same = std::filesystem::exists(output, error) && std::filesystem::equivalent(input, output, error);
-  if (same || std::filesystem::weakly_canonical(input, error) == std::filesystem::weakly_canonical(output, error))
-    throw CLI::ValidationError("-o", output + ": the output must not be the input file");
-}
-
 void run(CheckRepairOptions& o, bool repair) {
   apply_run_options(o.run);
-  if (!o.output.empty()) refuse_output_over_input(o.input, o.output);
-  if (!o.output.empty()) check_output_path(o.output);
-  if (!o.json.empty()) check_output_path(o.json);
+  OutputPaths paths(o.force);
+  paths.add_input(o.input, "the input file (the positional argument)");
+  paths.add_output(o.output, repair ? "-o" : "--frames-out");
+  paths.add_json_output(o.json);
+  paths.check();
   io::Hdf5Reader reader(o.input);
 
   io::WriteOptions write_options;
@@ -82,13 +79,15 @@ void run(CheckRepairOptions& o, bool repair) {
   progress.finish();
 
   const ReportContext context{verb, o.input, o.output};
-  if (!o.json.empty()) write_text_file_atomically(o.json, format_json_summary(summary, context));
-  if (!o.run.quiet) std::fputs(format_summary_table(summary, context).c_str(), stdout);
+  if (!o.json.empty()) write_json_output(o.json, format_json_summary(summary, context));
+  // with `--json -` standard output carries the JSON alone, so the table goes to stderr
+  if (!o.run.quiet) std::fputs(format_summary_table(summary, context).c_str(), is_standard_output(o.json) ? stderr : stdout);
 }
 
 void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required();
-  cmd->add_option("--json", o.json, "Also write the JSON summary here");
+  cmd->add_option("--json", o.json, "Also write the JSON summary here (-: to standard output)");
+  add_force_flag(*cmd, o.force);
   add_engine_options(*cmd, o.run, repair);
   add_logging_options(*cmd, o.run);
 }

@@ -9,6 +9,8 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/common_options.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/report.hpp"
 #include "engine/batch_engine.hpp"
 #include "engine/motion_metrics.hpp"
@@ -26,6 +28,8 @@ struct CompareOptions {
   std::string json;
   engine::Params params;
   bool quiet = false;
+  std::string log_level = "info";
+  bool force = false;
 };
 
 // per-frame energies of every frame, each clip with its own skeleton
@@ -109,6 +113,12 @@ void read_all(io::Hdf5Reader& reader, engine::FrameBlock& block) {
 }
 
 void run(const CompareOptions& o) {
+  apply_verbosity(o.quiet, o.log_level);
+  OutputPaths paths(o.force);
+  paths.add_input(o.original, "the original file (the first argument)");
+  paths.add_input(o.repaired, "the repaired file (the second argument)");
+  paths.add_json_output(o.json);
+  paths.check();
   io::Hdf5Reader original(o.original);
   io::Hdf5Reader repaired(o.repaired);
   const engine::MotionHeader& header = original.header();
@@ -130,8 +140,9 @@ void run(const CompareOptions& o) {
   const std::vector<engine::EnergyParts> e_after = frame_energies(header, o.params, base, skeletons, after.local_rotation);
   const engine::MotionMetrics m = engine::compare_motion(clips, header.num_joints(), before.local_rotation,
                                                          after.local_rotation, before.root_translation, e_before, e_after);
-  if (!o.json.empty()) write_text_file_atomically(o.json, format_json(m));
-  if (!o.quiet) std::fputs(format_table(m, o).c_str(), stdout);
+  if (!o.json.empty()) write_json_output(o.json, format_json(m));
+  // with `--json -` standard output carries the JSON alone, so the table goes to stderr
+  if (!o.quiet) std::fputs(format_table(m, o).c_str(), is_standard_output(o.json) ? stderr : stdout);
 }
 
 }  // namespace
@@ -141,7 +152,8 @@ void add_compare_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("compare", "Compare a repaired dataset with its original: separation, rotation change, jitter");
   cmd->add_option("original", options->original, "The dataset before repair")->required();
   cmd->add_option("repaired", options->repaired, "The same dataset after repair")->required();
-  cmd->add_option("--json", options->json, "Also write the metrics as JSON here");
+  cmd->add_option("--json", options->json, "Also write the metrics as JSON here (-: to standard output)");
+  add_force_flag(*cmd, options->force);
   cmd->add_option("--rho", options->params.rho, "Sphere radius per meter of bone length")->capture_default_str();
   cmd->add_option("--lambda", options->params.lambda, "Weight of the capsule energy")->capture_default_str();
   cmd->add_option("--exclude-depth", options->params.exclude_depth, "Joint pairs this close in the tree are not tested")
@@ -149,7 +161,7 @@ void add_compare_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--exclude-rest-overlaps", options->params.exclude_rest_overlaps,
                 "Also skip pairs that already overlap in the rest pose (as repair --exclude-rest-overlaps)");
-  cmd->add_flag("-q,--quiet", options->quiet, "Print nothing (with --json)");
+  add_verbosity_options(*cmd, options->quiet, options->log_level);
   cmd->callback([options] { run(*options); });
 }
 

@@ -7,6 +7,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "datasets/generator.hpp"
 #include "engine/pipeline/copy_frames.hpp"
@@ -27,10 +28,15 @@ struct GenerateOptions {
   std::string quat_order = "xyzw";
   std::int64_t chunk_frames = 1024;
   bool quiet = false;
+  std::string log_level = "info";
+  bool force = false;
 };
 
 void generate(const GenerateOptions& o) {
-  check_output_path(o.output);
+  apply_verbosity(o.quiet, o.log_level);
+  OutputPaths paths(o.force);
+  paths.add_output(o.output, "-o");
+  paths.check();
   datasets::GeneratorOptions g;
   g.skeleton = o.skeleton == "robot" ? datasets::SkeletonKind::robot : datasets::SkeletonKind::smpl24;
   g.frames = o.frames;
@@ -87,7 +93,8 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--chunk-frames", o->chunk_frames, "HDF5 chunk length along frames")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 24))
       ->capture_default_str();
-  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  add_verbosity_options(*cmd, o->quiet, o->log_level);
+  add_force_flag(*cmd, o->force);
   cmd->callback([o] { generate(*o); });
 }
 

@@ -4,13 +4,16 @@
 
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/output_paths.hpp"
 #include "engine/pipeline/copy_frames.hpp"
 #include "engine/pipeline/memory_frames.hpp"
 #include "io/bvh_import.hpp"
 #include "io/bvh_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/error.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
@@ -24,6 +27,9 @@ struct ImportOptions {
   std::string unit = "cm";
   std::string quat_order = "xyzw";
   std::string compression = "none";
+  bool quiet = false;
+  std::string log_level = "info";
+  bool force = false;
 };
 
 struct ExportOptions {
@@ -31,6 +37,9 @@ struct ExportOptions {
   std::string output;
   std::string clip;
   std::string unit = "cm";
+  bool quiet = false;
+  std::string log_level = "info";
+  bool force = false;
 };
 
 io::LengthUnit unit_or_usage_error(const std::string& text) {
@@ -40,8 +49,12 @@ io::LengthUnit unit_or_usage_error(const std::string& text) {
 }
 
 void import_bvh(const ImportOptions& o) {
+  apply_verbosity(o.quiet, o.log_level);
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
-  check_output_path(o.output);
+  OutputPaths paths(o.force);
+  for (const std::string& input : o.inputs) paths.add_input(input, "an input (a positional argument)");
+  paths.add_output(o.output, "-o");
+  paths.check();
   std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
   std::vector<std::string> warnings;
   const engine::MotionData data = io::import_bvh_paths(inputs, unit, &warnings);
@@ -61,6 +74,7 @@ void import_bvh(const ImportOptions& o) {
 }
 
 void export_bvh(const ExportOptions& o) {
+  apply_verbosity(o.quiet, o.log_level);
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
   io::Hdf5Reader reader(o.input);
   const engine::MotionHeader& header = reader.header();
@@ -73,14 +87,24 @@ void export_bvh(const ExportOptions& o) {
   const std::filesystem::path out(o.output);
   const bool single_file = !o.clip.empty() && out.extension() == ".bvh";
   if (!single_file) std::filesystem::create_directories(out);
-  engine::FrameBlock frames;
+  // every file is checked against the input and the others before the first is written
+  std::vector<std::string> files;
+  OutputPaths paths(o.force);
+  paths.add_input(o.input, "the input file (the positional argument)");
   for (const std::size_t k : clips) {
-    const engine::ClipInfo& clip = header.clips[k];
+    files.push_back(single_file ? out.string() : (out / (header.clips[k].name + ".bvh")).string());
+    paths.add_output(files.back(), "-o");
+  }
+  paths.check();
+  engine::FrameBlock frames;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const engine::ClipInfo& clip = header.clips[clips[i]];
     reader.read(clip.start, clip.length, frames);
     frames.begin = clip.start;
-    const std::filesystem::path file = single_file ? out : out / (clip.name + ".bvh");
-    io::write_bvh_file(file, header, k, frames, unit);
-    spdlog::info("wrote {} ({} frames)", file.string(), clip.length);
+    std::ostringstream text;
+    io::write_bvh(text, header, clips[i], frames, unit);
+    io::write_file_atomically(files[i], text.str());
+    spdlog::info("wrote {} ({} frames)", files[i], clip.length);
   }
 }
 
@@ -99,6 +123,8 @@ void add_import_command(CLI::App& app) {
       ->check(CLI::IsMember({"xyzw", "wxyz"}))
       ->capture_default_str();
   cmd->add_option("--compression", o->compression, "none or gzip")->check(CLI::IsMember({"none", "gzip"}))->capture_default_str();
+  add_verbosity_options(*cmd, o->quiet, o->log_level);
+  add_force_flag(*cmd, o->force);
   cmd->callback([o] { import_bvh(*o); });
 }
 
@@ -111,6 +137,8 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Output folder, or a .bvh file with --clip")->required();
   cmd->add_option("--clip", o->clip, "Only this clip (by name)");
   cmd->add_option("--unit", o->unit, "Length unit to write: cm, m, mm, in or meters per unit")->capture_default_str();
+  add_verbosity_options(*cmd, o->quiet, o->log_level);
+  add_force_flag(*cmd, o->force);
   cmd->callback([o] { export_bvh(*o); });
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/common_options.hpp"
 #include "engine/skeleton.hpp"
 #include "io/hdf5_reader.hpp"
 
@@ -42,10 +43,19 @@ void print_info(const std::string& path) {
 }  // namespace
 
 void add_info_command(CLI::App& app) {
-  auto path = std::make_shared<std::string>();
+  struct InfoOptions {
+    std::string path;
+    bool quiet = false;  // info's listing is its output; --quiet silences log lines only
+    std::string log_level = "info";
+  };
+  auto o = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Show what a motion dataset holds (validating its layout)");
-  cmd->add_option("input", *path, "Motion dataset (declash.motion HDF5)")->required();
-  cmd->callback([path] { print_info(*path); });
+  cmd->add_option("input", o->path, "Motion dataset (declash.motion HDF5)")->required();
+  add_verbosity_options(*cmd, o->quiet, o->log_level);
+  cmd->callback([o] {
+    apply_verbosity(o->quiet, o->log_level);
+    print_info(o->path);
+  });
 }
 
 }  // namespace declash::cli

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "cli/exit_codes.hpp"
 #include "io/error.hpp"
 
 namespace declash::cli {
@@ -17,10 +18,23 @@ void add_logging_options(CLI::App& cmd, RunOptions& o) {
                  "Frames per pipeline shard, rounded up to the HDF5 chunk (results do not depend on it)")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 30))
       ->capture_default_str();
-  cmd.add_flag("-q,--quiet", o.quiet, "No progress and no log lines except errors");
-  cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error or off")
+  add_verbosity_options(cmd, o.quiet, o.log_level);
+}
+
+void add_verbosity_options(CLI::App& cmd, bool& quiet, std::string& log_level) {
+  cmd.add_flag("-q,--quiet", quiet, "No progress and no log lines except errors");
+  cmd.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
+}
+
+void apply_verbosity(bool quiet, const std::string& log_level) {
+  spdlog::set_level(quiet ? spdlog::level::err : spdlog::level::from_str(log_level));
+}
+
+void add_exit_codes_to_help(CLI::App& app) {
+  app.footer(kExitCodeHelp);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) add_exit_codes_to_help(*sub);
 }
 
 void add_engine_options(CLI::App& cmd, RunOptions& o, bool with_method) {
@@ -68,7 +82,7 @@ void check_output_path(const std::string& output) {
 
 void apply_run_options(RunOptions& o) {
   if (!engine::parse_method(o.method, o.params.method)) throw CLI::ValidationError("--method", "unknown method " + o.method);
-  spdlog::set_level(o.quiet ? spdlog::level::err : spdlog::level::from_str(o.log_level));
+  apply_verbosity(o.quiet, o.log_level);
 }
 
 }  // namespace declash::cli

@@ -20,6 +20,12 @@ struct RunOptions {
 
 // Adds --threads, --batch-frames, --shard-frames, --quiet, --log-level.
 void add_logging_options(CLI::App& cmd, RunOptions& options);
+// Adds -q/--quiet and --log-level, which every command accepts.
+void add_verbosity_options(CLI::App& cmd, bool& quiet, std::string& log_level);
+// Applies --quiet / --log-level to spdlog.
+void apply_verbosity(bool quiet, const std::string& log_level);
+// Puts the exit codes at the foot of the help of app and of every subcommand under it.
+void add_exit_codes_to_help(CLI::App& app);
 // Adds the engine parameters: --rho, --lambda, --exclude-depth, --step-size, --steps, --tolerance, ...
 void add_engine_options(CLI::App& cmd, RunOptions& options, bool with_method);
 // Throws io::Error(cannot_create) up front when `output` names a folder or lies in a missing folder,

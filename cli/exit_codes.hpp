@@ -15,6 +15,7 @@ enum ExitCode : int {
 
 inline constexpr const char* kExitCodeHelp =
     "Exit codes: 0 success, 64 usage error, 65 bad input data, 66 input missing or unreadable,\n"
-    "70 internal error, 73 output cannot be created, 74 I/O error while writing.";
+    "70 internal error, 73 output cannot be created (or exists: give --force), 74 I/O error while writing,\n"
+    "130 / 143 / 129 interrupted by SIGINT / SIGTERM / SIGHUP (the unfinished output is removed).";
 
 }  // namespace declash::cli

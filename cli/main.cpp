@@ -9,7 +9,9 @@
 
 #include "cli/commands.hpp"
 #include "cli/crash_guard.hpp"
+#include "cli/common_options.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/interrupt.hpp"
 #include "io/error.hpp"
 
 int main(int argc, char** argv) {
@@ -17,6 +19,7 @@ int main(int argc, char** argv) {
   // a write past `ulimit -f` must fail with EFBIG (a clear error), not kill the process
   std::signal(SIGXFSZ, SIG_IGN);
   install_crash_guard();
+  install_interrupt_handlers();
   auto logger = spdlog::stderr_color_mt("declash");
   logger->set_pattern("declash: %^%l%$: %v");
   spdlog::set_default_logger(logger);
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
   add_check_command(app);
   add_repair_command(app);
   add_compare_command(app);
+  add_exit_codes_to_help(app);
 
   try {
     app.parse(argc, argv);

@@ -1,16 +1,15 @@
 #include "cli/report.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <numeric>
 #include <sstream>
 
+#include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
+#include "io/atomic_file.hpp"
 #include "io/error.hpp"
 
 namespace declash::cli {
@@ -195,22 +194,10 @@ std::string format_json_summary(const engine::RunSummary& s, const ReportContext
   return o.str();
 }
 
-void write_text_file_atomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp-" + std::to_string(getpid());
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (!file) throw io::Error(io::ErrorKind::cannot_create, path + ": cannot create the file");
-    file << text;
-    file.flush();
-    if (!file) {
-      std::remove(temporary.c_str());
-      throw io::Error(io::ErrorKind::write_failed, path + ": write failed");
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw io::Error(io::ErrorKind::write_failed, path + ": cannot rename the temporary into place");
-  }
+void write_json_output(const std::string& path, const std::string& text) {
+  if (!is_standard_output(path)) return io::write_file_atomically(path, text);
+  if (std::fputs(text.c_str(), stdout) < 0 || std::fflush(stdout) != 0)
+    throw io::Error(io::ErrorKind::write_failed, "standard output: write failed");
 }
 
 }  // namespace declash::cli

@@ -19,6 +19,8 @@ std::string format_summary_table(const engine::RunSummary& summary, const Report
 // The JSON summary: frames, clips, colliding_frames_before/after, repaired_frames, energies, seconds,
 // frames_per_second, threads, method, every parameter, worst pairs. Written to a temporary and renamed.
 std::string format_json_summary(const engine::RunSummary& summary, const ReportContext& context);
-void write_text_file_atomically(const std::string& path, const std::string& text);
+// Writes text to path ("-": standard output) through io::write_file_atomically: a temporary beside the
+// file (or beside a symlink's target), fsynced, renamed into place, the folder fsynced.
+void write_json_output(const std::string& path, const std::string& text);
 
 }  // namespace declash::cli

@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "engine/assert.hpp"
+#include "io/atomic_file.hpp"
 #include "io/hdf5_copy.hpp"
 #include "io/hdf5_reader_impl.hpp"
 #include "io/hdf5_strings.hpp"
@@ -65,6 +66,7 @@ std::string created_time() {
 
 struct Hdf5Writer::Impl {
   std::string path;
+  std::string target_path;  // path, or the end of its symlink chain: the file the commit replaces
   std::string temp_path;
   WriteOptions options;
   engine::MotionHeader header;
@@ -113,7 +115,10 @@ struct Hdf5Writer::Impl {
 };
 
 void Hdf5Writer::Impl::create_file() {
-  temp_path = path + ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
+  target_path = write_target(path);
+  temp_path = temporary_path(target_path);
+  // registered before it exists, so an interrupt at any moment after creation removes it
+  register_temporary_output(temp_path);
   gcpl = h5::check_handle(H5Pcreate(H5P_GROUP_CREATE), ErrorKind::cannot_create, path, "cannot create a plist");
   h5::check(H5Pset_obj_track_times(gcpl.get(), 0), ErrorKind::cannot_create, path, "cannot disable time stamps");
   dcpl = h5::check_handle(H5Pcreate(H5P_DATASET_CREATE), ErrorKind::cannot_create, path, "cannot create a plist");
@@ -125,7 +130,6 @@ void Hdf5Writer::Impl::create_file() {
   h5::check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), ErrorKind::cannot_create, path, "cannot set close degree");
   file = h5::check_handle(H5Fcreate(temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), ErrorKind::cannot_create,
                           path, ("cannot create " + temp_path).c_str());
-  register_temporary_output(temp_path);
 }
 
 Handle Hdf5Writer::Impl::create_group(hid_t parent, const char* name, const std::string& object) {
@@ -598,8 +602,13 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   impl.dcpl.reset();
   impl.gcpl.reset();
   if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);
-  if (std::rename(impl.temp_path.c_str(), impl.path.c_str()) != 0)
-    throw Error(kWrite, impl.path + ": cannot rename " + impl.temp_path + " into place: " + std::strerror(errno));
+  try {
+    commit_temporary(impl.temp_path, impl.target_path, impl.path);
+  } catch (...) {
+    unregister_temporary_output();
+    impl.finished = true;  // the temporary is gone: nothing left for the destructor to abandon
+    throw;
+  }
   unregister_temporary_output();
   impl.finished = true;
 }

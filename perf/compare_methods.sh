@@ -22,10 +22,10 @@ mkdir -p "$work"
 
 # corpora: generated at 10 % and 50 % colliding, and the real BVH folders (one topology each)
 corpora=()
-"$declash" generate -o "$work/gen10.h5" --frames "$frames" --colliding 0.1 -q && corpora+=(gen10)
-"$declash" generate -o "$work/gen50.h5" --frames "$frames" --colliding 0.5 -q && corpora+=(gen50)
+"$declash" generate -o "$work/gen10.h5" --frames "$frames" --colliding 0.1 -q --force && corpora+=(gen10)
+"$declash" generate -o "$work/gen50.h5" --frames "$frames" --colliding 0.5 -q --force && corpora+=(gen50)
 import_bvh() {  # name folder unit
-  if [ -d "$2" ] && "$declash" import bvh "$2" -o "$work/$1.h5" --unit "$3" >/dev/null; then corpora+=("$1"); fi
+  if [ -d "$2" ] && "$declash" import bvh "$2" -o "$work/$1.h5" --unit "$3" --force >/dev/null; then corpora+=("$1"); fi
 }
 import_bvh bandai "$real/bandai" cm
 import_bvh cmu "$real/cmu" 0.056
@@ -42,8 +42,8 @@ for c in "${corpora[@]}"; do
   case "$c" in gen*) ;; *) rest="--exclude-rest-overlaps" ;; esac
   for m in seed separate; do
     # shellcheck disable=SC2086
-    "$declash" repair "$work/$c.h5" -o "$work/${c}_$m.h5" --method "$m" --threads "$threads" --json "$work/${c}_$m.json" -q $rest $extra
-    "$declash" compare "$work/$c.h5" "$work/${c}_$m.h5" --json "$work/${c}_$m.cmp.json" -q $rest
+    "$declash" repair "$work/$c.h5" -o "$work/${c}_$m.h5" --method "$m" --threads "$threads" --json "$work/${c}_$m.json" -q --force $rest $extra
+    "$declash" compare "$work/$c.h5" "$work/${c}_$m.h5" --json "$work/${c}_$m.cmp.json" -q --force $rest
     r="$work/${c}_$m.json"; k="$work/${c}_$m.cmp.json"
     awk -v c="$c" -v m="$m" -v n="$(field "$k" colliding_frames_before)" -v a="$(field "$k" colliding_within_0p1mm)" \
         -v b="$(field "$k" colliding_within_1mm)" -v z="$(field "$k" colliding_at_zero_energy)" \

@@ -110,7 +110,7 @@ for ((r = 0; r < reps; ++r)); do
   for t in 1 2; do
     run check_none "$t" "$declash" check "$check_file"
     run check_gzip "$t" "$declash" check "$gzip_file"
-    run repair_half "$t" "$declash" repair "$repair_file" --method seed -o "$work/repaired.h5"
+    run repair_half "$t" "$declash" repair "$repair_file" --method seed -o "$work/repaired.h5" --force
   done
 done
 # peak memory against input size: the pipeline keeps a bounded number of shards in flight

@@ -10,4 +10,4 @@ mkdir -p out
 if [ ! -f out/default.h5 ]; then
   "$declash" generate -o out/default.h5 --skeleton smpl24 --frames 200000 --clips 40 --seed 1 --colliding 0.1
 fi
-"$declash" repair out/default.h5 -o out/default.repaired.h5 --json out/default.summary.json
+"$declash" repair out/default.h5 -o out/default.repaired.h5 --json out/default.summary.json --force

@@ -9,13 +9,13 @@ namespace declash {
 namespace {
 
 using test::ProcessResult;
-using test::read_whole_file;
-using test::run_process;
-using test::TempDir;
+using test::read_bytes;
+using test::run_declash;
+using test::ScratchDir;
+using test::with_env;
 
-ProcessResult run(std::vector<std::string> args) {
-  args.insert(args.begin(), DECLASH_EXE);
-  return run_process(args, {"SOURCE_DATE_EPOCH=1700000000"});
+ProcessResult run(const std::vector<std::string>& args) {
+  return run_declash(args, with_env({"SOURCE_DATE_EPOCH=1700000000"}));
 }
 
 // the integer or number after "key": in a flat JSON text
@@ -29,7 +29,7 @@ double json_field(const std::string& text, const std::string& key) {
 class Compare : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempDir;
+    dir_ = new ScratchDir("cli");
     ASSERT_EQ(run({"generate", "-o", file("in.h5"), "--frames", "1500", "--clips", "3", "--seed", "9", "--colliding",
                    "0.3", "-q"}).exit_code, 0);
     for (const char* method : {"seed", "separate"})
@@ -38,9 +38,9 @@ class Compare : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string file(const std::string& name) { return dir_->file(name); }
-  static TempDir* dir_;
+  static ScratchDir* dir_;
 };
-TempDir* Compare::dir_ = nullptr;
+ScratchDir* Compare::dir_ = nullptr;
 
 TEST_F(Compare, AgreesWithTheRepairStatistics) {
   // compare recomputes the energies of both files on its own: its counts must match what repair reported
@@ -49,8 +49,8 @@ TEST_F(Compare, AgreesWithTheRepairStatistics) {
     const ProcessResult r = run({"compare", file("in.h5"), file(method + ".h5"), "--json", file(method + ".cmp.json")});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("within 0.1 mm"), std::string::npos);
-    const std::string cmp = read_whole_file(file(method + ".cmp.json"));
-    const std::string rep = read_whole_file(file(method + ".json"));
+    const std::string cmp = read_bytes(file(method + ".cmp.json"));
+    const std::string rep = read_bytes(file(method + ".json"));
     for (const char* key : {"colliding_frames_before", "colliding_frames_after", "colliding_within_0p1mm",
                             "colliding_within_1mm", "colliding_at_zero_energy"})
       EXPECT_EQ(json_field(cmp, key), json_field(rep, key)) << key;
@@ -62,7 +62,7 @@ TEST_F(Compare, AgreesWithTheRepairStatistics) {
 TEST_F(Compare, FileAgainstItselfChangesNothing) {
   const ProcessResult r = run({"compare", file("in.h5"), file("in.h5"), "--json", file("self.json"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string j = read_whole_file(file("self.json"));
+  const std::string j = read_bytes(file("self.json"));
   EXPECT_EQ(json_field(j, "frames_changed"), 0.0);
   EXPECT_EQ(json_field(j, "median_rotation_change"), 0.0);
   EXPECT_EQ(json_field(j, "jitter_added"), 0.0);

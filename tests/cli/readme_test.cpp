@@ -10,10 +10,10 @@
 namespace declash {
 namespace {
 
-using test::read_whole_file;
+using test::read_bytes;
 using test::run_process;
 
-std::string readme() { return read_whole_file(std::string(DECLASH_SOURCE_DIR) + "/README.md"); }
+std::string readme() { return read_bytes(std::string(DECLASH_SOURCE_DIR) + "/README.md"); }
 
 // The fenced block of the given language that follows `marker`.
 std::string fenced_block_after(const std::string& text, const std::string& marker, const std::string& language) {
@@ -51,7 +51,7 @@ TEST(Readme, H5pySnippetRunsOnARepairedFile) {
   if (python.empty()) GTEST_SKIP() << "no python3 with h5py and numpy (Debian: python3-h5py)";
   const std::string snippet = fenced_block_after(readme(), "readme-snippet", "python");
   ASSERT_FALSE(snippet.empty());
-  test::TempDir dir;
+  test::ScratchDir dir("readme");
   const std::string exe = DECLASH_EXE;
   ASSERT_EQ(run_process({exe, "generate", "-o", dir.file("in.h5"), "--frames", "2000", "--clips", "5", "--colliding", "0.3", "-q"}).exit_code, 0);
   ASSERT_EQ(run_process({exe, "repair", dir.file("in.h5"), "-o", dir.file("out.h5"), "-q"}).exit_code, 0);
