@@ -22,12 +22,10 @@ using test::ProcessResult;
 using test::read_bytes;
 using test::run_declash;
 using test::ScratchDir;
-using test::with_env;
 using test::write_bytes;
 
-ProcessResult declash(const std::vector<std::string>& args) {
-  return run_declash(args, with_env({"SOURCE_DATE_EPOCH=1700000000"}));
-}
+// a fixed provenance time stamp, for the runs whose bytes are compared
+const test::ProcessOptions kFixedEpoch = test::with_env({"SOURCE_DATE_EPOCH=1700000000"});
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -36,10 +34,10 @@ class OutputSafety : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new ScratchDir("safety");
-    ASSERT_EQ(declash({"generate", "-o", file("in.h5"), "--frames", "600", "--clips", "2", "--seed", "3", "--colliding",
+    ASSERT_EQ(run_declash({"generate", "-o", file("in.h5"), "--frames", "600", "--clips", "2", "--seed", "3", "--colliding",
                        "0.3", "-q"}).exit_code, 0);
-    ASSERT_EQ(declash({"repair", file("in.h5"), "-o", file("reference.h5"), "-q"}).exit_code, 0);
-    ASSERT_EQ(declash({"export", "bvh", file("in.h5"), "-o", file("clip.bvh"), "--clip", "synthetic_0000", "-q"})
+    ASSERT_EQ(run_declash({"repair", file("in.h5"), "-o", file("reference.h5"), "-q"}, kFixedEpoch).exit_code, 0);
+    ASSERT_EQ(run_declash({"export", "bvh", file("in.h5"), "-o", file("clip.bvh"), "--clip", "synthetic_0000", "-q"})
                   .exit_code, 0);
   }
   static void TearDownTestSuite() { delete dir_; }
@@ -57,7 +55,7 @@ ScratchDir* OutputSafety::dir_ = nullptr;
 void expect_refused(const std::vector<std::string>& args, const std::string& message, const std::string& kept) {
   SCOPED_TRACE(args[0] + " ... " + message);
   const std::uint64_t before = file_checksum(kept);
-  const ProcessResult r = declash(args);
+  const ProcessResult r = run_declash(args);
   EXPECT_EQ(r.exit_code, 64) << r.describe();
   EXPECT_TRUE(contains(r.err, message)) << r.err;
   EXPECT_EQ(file_checksum(kept), before) << kept << " was changed";
@@ -78,11 +76,11 @@ TEST_F(OutputSafety, JsonOverTheInputIsRefusedForEveryCommandAndTheInputKept) {
 
 TEST_F(OutputSafety, TwoOutputsNamingOneFileAreRefused) {
   // the same file by two spellings, before either exists
-  const ProcessResult r = declash({"repair", input(), "-o", out("r.h5"), "--json", out_.path().string() + "/./r.h5"});
+  const ProcessResult r = run_declash({"repair", input(), "-o", out("r.h5"), "--json", out_.path().string() + "/./r.h5"});
   EXPECT_EQ(r.exit_code, 64) << r.describe();
   EXPECT_TRUE(contains(r.err, ": is the same file as -o " + out("r.h5"))) << r.err;
   EXPECT_TRUE(files_starting_with(out_.path(), "r.h5").empty());
-  const ProcessResult c = declash({"check", input(), "--frames-out", out("s.h5"), "--json", out("s.h5")});
+  const ProcessResult c = run_declash({"check", input(), "--frames-out", out("s.h5"), "--json", out("s.h5")});
   EXPECT_EQ(c.exit_code, 64) << c.describe();
   EXPECT_TRUE(contains(c.err, "--json " + out("s.h5") + ": is the same file as --frames-out")) << c.err;
 }
@@ -140,13 +138,13 @@ TEST_F(OutputSafety, ExistingOutputsAreKeptUnlessForced) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args[0] + " " + c.flag + " " + c.output);
     write_bytes(c.output, "keep me");
-    const ProcessResult r = declash(c.args);
+    const ProcessResult r = run_declash(c.args);
     EXPECT_EQ(r.exit_code, 73) << r.describe();
     EXPECT_TRUE(contains(r.err, c.flag + " " + c.output + ": the file exists; give --force to replace it")) << r.err;
     EXPECT_EQ(read_bytes(c.output), "keep me");
     std::vector<std::string> forced = c.args;
     forced.emplace_back("--force");
-    const ProcessResult f = declash(forced);
+    const ProcessResult f = run_declash(forced);
     EXPECT_EQ(f.exit_code, 0) << f.describe();
     EXPECT_NE(read_bytes(c.output), "keep me");
     EXPECT_TRUE(files_starting_with(out_.path(), fs::path(c.output).filename().string() + ".tmp-").empty());
@@ -160,8 +158,9 @@ TEST_F(OutputSafety, SymlinkedOutputsAreWrittenThroughAndTheLinkStays) {
   write_bytes(targets / "existing.h5", "old");
   fs::create_symlink(targets / "existing.h5", out("existing_link.h5"));
   fs::create_symlink(targets / "new.json", out("dangling_link.json"));  // a target that does not exist yet
-  const ProcessResult r = declash({"repair", input(), "-o", out("existing_link.h5"), "--json",
-                                   out("dangling_link.json"), "--force", "-q"});
+  const ProcessResult r = run_declash({"repair", input(), "-o", out("existing_link.h5"), "--json",
+                                   out("dangling_link.json"), "--force", "-q"},
+                                         kFixedEpoch);
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_TRUE(fs::is_symlink(out("existing_link.h5")));
   EXPECT_TRUE(fs::is_symlink(out("dangling_link.json")));
@@ -171,7 +170,7 @@ TEST_F(OutputSafety, SymlinkedOutputsAreWrittenThroughAndTheLinkStays) {
   EXPECT_EQ(files_starting_with(out_.path(), "").size(), 2u) << "nothing but the two links beside them";
 
   // without --force an existing target is kept, whichever name reaches it
-  const ProcessResult kept = declash({"repair", input(), "-o", out("existing_link.h5"), "-q"});
+  const ProcessResult kept = run_declash({"repair", input(), "-o", out("existing_link.h5"), "-q"});
   EXPECT_EQ(kept.exit_code, 73) << kept.describe();
 }
 
@@ -181,7 +180,7 @@ TEST_F(OutputSafety, JsonDashWritesTheSummaryToStandardOutputAlone) {
         std::vector<std::string>{"repair", input(), "-o", out("r.h5"), "--json", "-"},
         std::vector<std::string>{"compare", input(), file("reference.h5"), "--json", "-"}}) {
     SCOPED_TRACE(args[0]);
-    const ProcessResult r = declash(args);
+    const ProcessResult r = run_declash(args);
     ASSERT_EQ(r.exit_code, 0) << r.describe();
     // standard output is one JSON object, ready for a pipe; the table went to stderr
     ASSERT_FALSE(r.out.empty());
@@ -209,7 +208,7 @@ TEST_F(OutputSafety, StaleTemporariesOfDeadRunsAreRemovedAndSaidSo) {
   const std::string live = out("r.h5.tmp-" + std::to_string(::getpid()));  // this test is alive: kept
   const std::string other = out("other.h5.tmp-" + std::to_string(dead));   // not this run's output: kept
   for (const std::string& f : {stale, live, other}) write_bytes(f, "half-written");
-  const ProcessResult r = declash({"repair", input(), "-o", out("r.h5")});
+  const ProcessResult r = run_declash({"repair", input(), "-o", out("r.h5")}, kFixedEpoch);
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_TRUE(fs::exists(live));
