@@ -15,6 +15,7 @@
 #include "cli/report.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
 #include "io/error.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 
@@ -47,6 +48,8 @@ void run(CheckRepairOptions& o, bool repair) {
   if (!o.output.empty()) refuse_output_over_input(o.input, o.output);
   if (!o.output.empty()) check_output_path(o.output);
   if (!o.json.empty()) check_output_path(o.json);
+  // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
+  io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
   io::Hdf5Reader reader(o.input);
 
   io::WriteOptions write_options;

@@ -15,6 +15,7 @@
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
 #include "io/error.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 
 namespace declash::cli {
@@ -109,6 +110,8 @@ void read_all(io::Hdf5Reader& reader, engine::FrameBlock& block) {
 }
 
 void run(const CompareOptions& o) {
+  io::preflight_hdf5_input(o.original);
+  io::preflight_hdf5_input(o.repaired);
   io::Hdf5Reader original(o.original);
   io::Hdf5Reader repaired(o.repaired);
   const engine::MotionHeader& header = original.header();

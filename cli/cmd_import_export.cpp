@@ -12,6 +12,7 @@
 #include "io/bvh_import.hpp"
 #include "io/bvh_writer.hpp"
 #include "io/error.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 
@@ -62,6 +63,7 @@ void import_bvh(const ImportOptions& o) {
 
 void export_bvh(const ExportOptions& o) {
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
+  io::preflight_hdf5_input(o.input);
   io::Hdf5Reader reader(o.input);
   const engine::MotionHeader& header = reader.header();
   std::vector<std::size_t> clips;

@@ -5,12 +5,14 @@
 
 #include "cli/commands.hpp"
 #include "engine/skeleton.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 
 namespace declash::cli {
 namespace {
 
 void print_info(const std::string& path) {
+  io::preflight_hdf5_input(path);
   io::Hdf5Reader reader(path);  // validates the whole layout
   const engine::MotionHeader& h = reader.header();
   const io::FrameLayout& layout = reader.layout();

@@ -1,40 +1,64 @@
 #include "cli/crash_guard.hpp"
 
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
-#include <chrono>
-#include <csignal>
+#include <atomic>
+#include <cstdint>
 #include <cstring>
-#include <thread>
+#include <exception>
+#include <string>
 
 #include "cli/exit_codes.hpp"
+#include "cli/fault_injection.hpp"
+#include "engine/pipeline/shard_context.hpp"
 #include "io/input_guard.hpp"
 
 namespace declash::cli {
 namespace {
 
-// async-signal-safe pieces only: write, unlink, _exit
+constexpr int kFatalSignals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
+
+// async-signal-safe pieces only from here to on_fatal_signal: write, unlink, _exit, pause
 void say(const char* text) {
   const ssize_t ignored = ::write(STDERR_FILENO, text, std::strlen(text));
   (void)ignored;
 }
 
-void remove_temporary() {
-  io::InputGuardState& s = io::input_guard_state();
-  if (s.has_temporary.load()) ::unlink(s.temporary);
+void say_number(std::int64_t value) {
+  char digits[24];
+  char* p = digits + sizeof digits;
+  *--p = '\0';
+  const bool negative = value < 0;
+  auto magnitude = negative ? static_cast<std::uint64_t>(-(value + 1)) + 1 : static_cast<std::uint64_t>(value);
+  do {
+    *--p = static_cast<char>('0' + magnitude % 10);
+    magnitude /= 10;
+  } while (magnitude != 0);
+  if (negative) *--p = '-';
+  say(p);
 }
 
-[[noreturn]] void fail_on_corrupt_input(const char* path, const char* what) {
-  remove_temporary();
-  say("declash: error: ");
-  say(path);
-  say(": ");
-  say(what);
-  say(" (the file is corrupt; libhdf5 cannot read it safely)\n");
-  ::_exit(kExitDataError);
+const char* signal_name(int signal) {
+  switch (signal) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGABRT: return "SIGABRT";
+    default: return "a fatal signal";
+  }
+}
+
+// removes the writer's unfinished output, if any, and says so
+void remove_temporary_and_say() {
+  io::InputGuardState& s = io::input_guard_state();
+  if (!s.has_temporary.load()) return;
+  ::unlink(s.temporary);
+  say("; the unfinished output was removed");
 }
 
 // libhdf5 also crashes after a failed write; a temporary at the file size limit or on a full disk
@@ -52,47 +76,86 @@ bool output_write_failed() {
   return ::statvfs(s.temporary, &fs) == 0 && fs.f_bavail == 0;
 }
 
+// " while computing frames [a, b)" when this thread is in the pipeline's compute stage
+void say_shard() {
+  const engine::ShardMarker& shard = engine::current_shard;
+  if (!shard.active) return;
+  say(" while computing the shard of frames [");
+  say_number(shard.begin);
+  say(", ");
+  say_number(shard.begin + shard.count);
+  say(")");
+}
+
+[[noreturn]] void report_internal_error(const char* what) {
+  say("declash: error: internal error: ");
+  say(what);
+  say_shard();
+  say(" (a bug in declash, not in the input");
+  remove_temporary_and_say();
+  say(")\n");
+  ::_exit(kExitSoftware);
+}
+
+std::atomic<bool> g_reporting{false};
+
 void on_fatal_signal(int signal) {
+  // one report: a second thread that faults meanwhile waits for the first one's _exit
+  if (g_reporting.exchange(true))
+    for (;;) ::pause();
   if (output_write_failed()) {
     say("declash: error: ");
     say(io::input_guard_state().temporary);
-    say(": writing the output failed (file size limit or disk full)\n");
-    remove_temporary();
+    say(": writing the output failed (file size limit or disk full)");
+    remove_temporary_and_say();
+    say("\n");
     ::_exit(kExitIoError);
   }
-  const char* path = io::input_guard_state().parsing_path.load();
-  if (path != nullptr) fail_on_corrupt_input(path, "the HDF5 library crashed while reading this file");
-  remove_temporary();
-  std::signal(signal, SIG_DFL);
-  std::raise(signal);
+  if (const char* path = io::input_guard_state().parsing_path.load()) {
+    say("declash: error: ");
+    say(path);
+    say(": corrupt: the HDF5 library failed while reading it (");
+    say(signal_name(signal));
+    remove_temporary_and_say();
+    say(")\n");
+    ::_exit(kExitDataError);
+  }
+  report_internal_error(signal_name(signal));
 }
 
-// watches HDF5 opens: libhdf5 can spin forever on a corrupt metadata cache
-void watch_opens() {
-  for (;;) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    const io::InputGuardState& s = io::input_guard_state();
-    const std::int64_t since = s.opening_since_ms.load();
-    if (since == 0) continue;
-    const auto now = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::chrono::steady_clock::now().time_since_epoch()).count();
-    const char* path = s.parsing_path.load();
-    if (path != nullptr && now - since > kOpenTimeoutSeconds * 1000)
-      fail_on_corrupt_input(path, "the HDF5 library did not finish opening this file in 8 s");
+// an exception nobody caught (thrown from a noexcept function or a destructor, say): the same report,
+// with what the exception said instead of glibc's two-line abort
+void on_terminate() {
+  if (g_reporting.exchange(true))
+    for (;;) ::pause();
+  std::string what = "uncaught exception";
+  try {
+    if (const std::exception_ptr current = std::current_exception()) std::rethrow_exception(current);
+  } catch (const std::exception& e) {
+    what += ": ";
+    what += e.what();
+  } catch (...) {
   }
+  report_internal_error(what.c_str());
 }
+
+alignas(16) char g_alternate_stack[64 * 1024];
 
 }  // namespace
 
 void install_crash_guard() {
   io::prepare_hdf5_library();
+  install_fault_injection();
+  stack_t alternate{};
+  alternate.ss_sp = g_alternate_stack;
+  alternate.ss_size = sizeof g_alternate_stack;
+  ::sigaltstack(&alternate, nullptr);
   struct sigaction action {};
   action.sa_handler = on_fatal_signal;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
-  sigaction(SIGSEGV, &action, nullptr);
-  sigaction(SIGBUS, &action, nullptr);
-  std::thread(watch_opens).detach();
+  action.sa_flags = SA_ONSTACK;
+  for (const int signal : kFatalSignals) ::sigaction(signal, &action, nullptr);
+  std::set_terminate(on_terminate);
 }
 
 }  // namespace declash::cli

@@ -1,6 +1,5 @@
 #include "io/input_guard.hpp"
 
-#include <chrono>
 #include <cstring>
 
 namespace declash::io {
@@ -10,20 +9,13 @@ InputGuardState& input_guard_state() {
   return state;
 }
 
-ParsingInput::ParsingInput(const std::string& path, bool opening) {
+ParsingInput::ParsingInput(const std::string& path, bool /*opening*/) {
   InputGuardState& s = input_guard_state();
   s.parsing_path.store(path.c_str());
-  if (opening) {
-    const auto now = std::chrono::steady_clock::now().time_since_epoch();
-    s.opening_since_ms.store(std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
-  }
+  if (const FaultHook fault = s.parsing_fault.load()) fault();
 }
 
-ParsingInput::~ParsingInput() {
-  InputGuardState& s = input_guard_state();
-  s.opening_since_ms.store(0);
-  s.parsing_path.store(nullptr);
-}
+ParsingInput::~ParsingInput() { input_guard_state().parsing_path.store(nullptr); }
 
 void register_temporary_output(const std::string& path) {
   InputGuardState& s = input_guard_state();

@@ -1,9 +1,10 @@
 #pragma once
-// What the process is doing with files right now, for cli's last-resort crash and hang reports.
-// libhdf5 (1.10.8 in Debian 12) can crash or spin on some corrupt files; the reader marks the spans
-// where the library parses an input file, and the writer registers its temporary output, so that a
-// signal handler or watchdog in cli/ can name the file, remove the temporary and exit with 65 instead
-// of dying with SIGSEGV. Everything here is lock-free and safe to read from a signal handler.
+// What the process is doing with files right now, for cli's last-resort crash reports
+// (cli/crash_guard.hpp). libhdf5 (1.10.8 in Debian 12) can crash on some corrupt files; the reader
+// marks the spans where the library parses an input file, and the writer registers its temporary
+// output, so that a signal handler can name the file, remove the temporary and exit with 65 instead of
+// dying with SIGSEGV. (Hangs and memory blow-ups are caught earlier, in the preflight child of
+// io/hdf5_preflight.hpp.) Everything here is lock-free and safe to read from a signal handler.
 
 #include <atomic>
 #include <cstdint>
@@ -11,15 +12,20 @@
 
 namespace declash::io {
 
+// A test hook (fault injection, cli/fault_injection.hpp): a plain function, so a signal-safe atomic holds it.
+using FaultHook = void (*)();
+
 struct InputGuardState {
   std::atomic<const char*> parsing_path{nullptr};   // input being parsed by libhdf5, or null
-  std::atomic<std::int64_t> opening_since_ms{0};    // steady-clock ms when opening began, 0 when not opening
   char temporary[4096] = {};                        // the writer's temporary output, "" when none
   std::atomic<bool> has_temporary{false};
+  std::atomic<FaultHook> parsing_fault{nullptr};    // called as each parsing span begins (this process)
+  std::atomic<FaultHook> preflight_fault{nullptr};  // called as the preflight child begins its work
 };
 InputGuardState& input_guard_state();
 
 // Marks a span in which libhdf5 parses `path` (which must outlive the scope). Scopes do not nest.
+// `opening` says the span is the file's open (kept for the callers; every span is treated alike).
 class ParsingInput {
  public:
   ParsingInput(const std::string& path, bool opening);

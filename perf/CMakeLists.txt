@@ -10,6 +10,10 @@ target_link_libraries(declash_bench_kernels PRIVATE declash_engine declash_datas
 add_executable(declash_read_bound read_bound.cpp)
 target_link_libraries(declash_read_bound PRIVATE HDF5::HDF5 declash_warnings)
 
+# what the preflight child of io/hdf5_preflight.hpp costs on a file, beside the in-process open
+add_executable(declash_preflight_cost preflight_cost.cpp)
+target_link_libraries(declash_preflight_cost PRIVATE declash_io declash_warnings)
+
 # peers in the same run: MuJoCo's collision pipeline and FCL's capsule distance, only where Debian's
 # libmujoco-dev and libfcl-dev are installed; skipped cleanly otherwise
 # Debian 12's mujocoConfig.cmake names a qhull include directory that the package does not ship, so

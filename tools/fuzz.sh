@@ -1,18 +1,33 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (ASan + UBSan + fuzzer coverage) and runs each for a bounded
 # time on its seed corpus: BVH seeds are committed (tests/fuzz/corpus/bvh), HDF5 seeds are written now
-# by `declash generate` with tiny sizes. Any crash, leak, timeout or out-of-memory input fails the run
-# and is copied to <build>/new-regressions/ to be reviewed and kept in tests/fuzz/regressions/.
+# by `declash generate` with tiny sizes.
+#
+# Both targets run in libFuzzer's fork mode with crashes, timeouts and out-of-memory inputs ignored, so
+# a campaign of N seconds fuzzes N seconds: libhdf5 1.10.8 has known crashes and hangs on corrupt
+# metadata, and a plain run stopped at the first one after two seconds. Every input a campaign finds is
+# then judged by what matters to users, the CLI:
+#   - fuzz_bvh: our own parser, so any finding fails the run (copied to <build>/new-regressions/);
+#   - fuzz_hdf5: each crash/timeout/oom input is replayed through `declash check` (the real binary, with
+#     its preflight child, io/hdf5_preflight.hpp) under a deadline; exit 65 (refused as corrupt) or 0
+#     (valid) is handled, anything else (a signal, another code, no answer in time) fails the run and
+#     the input is copied to tests/fuzz/regressions/hdf5/ to be committed (git add -f, *.h5 is ignored).
+# Per target it prints the executions, coverage, corpus size and new inputs.
 #
 #   tools/fuzz.sh [seconds per target, default 60]
 # Environment: DECLASH_FUZZ_BUILD (default build/fuzz), DECLASH_EXE (a built declash for the HDF5
-# seeds, default build/release/cli/declash), DECLASH_JOBS (default 2).
+# seeds and the replay, default build/release/cli/declash), DECLASH_JOBS (build jobs, default 2),
+# DECLASH_FUZZ_FORK (fuzzing processes per target, default 1), DECLASH_FUZZ_PARALLEL=1 (run both
+# targets at the same time, for long campaigns), DECLASH_FUZZ_REPLAY_SECONDS (deadline of one CLI
+# replay, default 60).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 build=${DECLASH_FUZZ_BUILD:-build/fuzz}
 exe=${DECLASH_EXE:-build/release/cli/declash}
 jobs=${DECLASH_JOBS:-2}
+fork=${DECLASH_FUZZ_FORK:-1}
+replay_seconds=${DECLASH_FUZZ_REPLAY_SECONDS:-60}
 # warnings are not errors here: the GCC builds enforce them, and clang rejects the engine kernels'
 # "#pragma GCC ivdep" (-Wunknown-pragmas, re-enabled by -Wall after these flags)
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
@@ -29,44 +44,91 @@ cmake --build "$build" --target fuzz_bvh fuzz_hdf5 -j "$jobs"
 
 work="$build/run"
 rm -rf "$work"
-mkdir -p "$work/corpus-bvh" "$work/corpus-hdf5" "$work/seeds-hdf5" "$work/artifacts" "$build/new-regressions"
+mkdir -p "$work/corpus-bvh" "$work/corpus-hdf5" "$work/seeds-hdf5" "$work/artifacts" "$work/replay" \
+  "$build/new-regressions"
 # tiny generated files: both quaternion orders, gzip, both skeletons
 "$exe" generate -q -o "$work/seeds-hdf5/smpl.h5" --frames 4 --clips 1 --chunk-frames 2
 "$exe" generate -q -o "$work/seeds-hdf5/wxyz-gzip.h5" --frames 6 --clips 2 --chunk-frames 4 --quat-order wxyz --compression gzip
 "$exe" generate -q -o "$work/seeds-hdf5/robot.h5" --frames 3 --clips 1 --chunk-frames 3 --skeleton robot --colliding 1
 "$exe" repair -q "$work/seeds-hdf5/smpl.h5" -o "$work/seeds-hdf5/repaired.h5"
 
-status=0
-run_target() {
-  local name=$1 strict=$2 corpus=$3 seeds=$4
-  shift 4
-  echo "== fuzz $name for ${seconds}s"
-  local start=$(date +%s)
-  # -fork=1 would hide the crash budget; one process, stop at the first failure
-  if ! "$build/tests/fuzz/$name" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-      -print_final_stats=1 -artifact_prefix="$work/artifacts/$name-" "$@" "$corpus" "$seeds" \
-      >"$work/$name.log" 2>&1; then
-    echo "fuzz $name found a failing input; last lines of $work/$name.log:"
-    tail -n 40 "$work/$name.log"
-    if [ "$strict" = strict ]; then status=1; else echo "fuzz $name: report only (see below)"; fi
-  fi
-  grep -E "^stat::number_of_executed_units|^stat::new_units_added|^stat::peak_rss_mb" "$work/$name.log" || true
-  echo "fuzz $name: $(( $(date +%s) - start )) s, corpus $(ls "$corpus" | wc -l) inputs"
-}
-# Our BVH parser is ours alone: any finding fails. The HDF5 target mostly exercises libhdf5 1.10.8
-# itself, which has known crashes and hangs on corrupt metadata (kept in tests/fuzz/regressions/, where the
-# CLI turns them into exit 65); its findings are reported and kept, and fail only with DECLASH_FUZZ_STRICT=1.
-run_target fuzz_bvh strict "$work/corpus-bvh" tests/fuzz/corpus/bvh -dict=tests/fuzz/bvh.dict -max_len=8192
-hdf5_mode=report
-if [ "${DECLASH_FUZZ_STRICT:-0}" = 1 ]; then hdf5_mode=strict; fi
-# tools/lsan.supp: libhdf5 leaks on corrupt input (in H5T__conv_vlen, among others), which stopped the run
-# at its first seed; the suppressions name libhdf5 functions, so the allocation stacks must unwind through
-# libhdf5, which has no frame pointers (fast_unwind_on_malloc=0)
-ASAN_OPTIONS="fast_unwind_on_malloc=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}" LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" \
-  run_target fuzz_hdf5 "$hdf5_mode" "$work/corpus-hdf5" "$work/seeds-hdf5" -max_len=65536
+# tools/lsan.supp: libhdf5 leaks on corrupt input (in H5T__conv_vlen, among others); the suppressions name
+# libhdf5 functions, so the allocation stacks must unwind through libhdf5, which has no frame pointers
+# (fast_unwind_on_malloc=0)
+export ASAN_OPTIONS="fast_unwind_on_malloc=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp"
 
-if compgen -G "$work/artifacts/*" >/dev/null; then
-  cp "$work"/artifacts/* "$build/new-regressions/"
-  echo "fuzz: failing inputs copied to $build/new-regressions/ (keep them in tests/fuzz/regressions/)"
+# fuzz one target in fork mode; its log is $work/<name>.log
+run_target() {
+  local name=$1 corpus=$2 seeds=$3
+  shift 3
+  local start=$(date +%s)
+  "$build/tests/fuzz/$name" -fork="$fork" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
+    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 \
+    -artifact_prefix="$work/artifacts/$name-" "$@" "$corpus" "$seeds" >"$work/$name.log" 2>&1 || true
+  echo "$(( $(date +%s) - start ))" >"$work/$name.seconds"
+}
+
+# executions, coverage, corpus and findings of one finished target, from its fork-mode log
+summarise() {
+  local name=$1 corpus=$2 seeds=$3
+  # fork mode's progress lines: "#<runs>: cov: <c> ft: <f> corp: <n> exec/s <r> oom/timeout/crash: a/b/c ..."
+  local last
+  last=$(grep -E '^#[0-9]+: cov: ' "$work/$name.log" | tail -n 1 || true)
+  local seed_count new_count findings
+  seed_count=$(ls "$seeds" | wc -l)
+  new_count=$(ls "$corpus" | wc -l)
+  findings=$(compgen -G "$work/artifacts/$name-*" | wc -l || true)
+  echo "== fuzz $name: $(cat "$work/$name.seconds") s, $fork fork job(s)"
+  if [ -z "$last" ]; then
+    echo "fuzz $name: no progress line in the log (did it start?); last lines:"
+    tail -n 30 "$work/$name.log"
+    return 1
+  fi
+  echo "fuzz $name: executions $(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last"), $(sed -E 's/.*(cov: [0-9]+ ft: [0-9]+).*/\1/' <<<"$last"), corpus $new_count new inputs (+ $seed_count seeds), findings $findings ($(sed -E 's/.*(oom\/timeout\/crash: [0-9\/]+).*/\1/' <<<"$last"))"
+}
+
+echo "== fuzz: fuzz_bvh and fuzz_hdf5, ${seconds}s each, fork mode"
+bvh_args=(fuzz_bvh "$work/corpus-bvh" tests/fuzz/corpus/bvh -dict=tests/fuzz/bvh.dict -max_len=8192)
+hdf5_args=(fuzz_hdf5 "$work/corpus-hdf5" "$work/seeds-hdf5" -max_len=65536)
+if [ "${DECLASH_FUZZ_PARALLEL:-0}" = 1 ]; then
+  run_target "${bvh_args[@]}" &
+  run_target "${hdf5_args[@]}" &
+  wait
+else
+  run_target "${bvh_args[@]}"
+  run_target "${hdf5_args[@]}"
 fi
+
+status=0
+summarise fuzz_bvh "$work/corpus-bvh" tests/fuzz/corpus/bvh || status=1
+summarise fuzz_hdf5 "$work/corpus-hdf5" "$work/seeds-hdf5" || status=1
+
+# BVH: our parser alone; any finding is a bug
+if compgen -G "$work/artifacts/fuzz_bvh-*" >/dev/null; then
+  cp "$work"/artifacts/fuzz_bvh-* "$build/new-regressions/"
+  echo "fuzz fuzz_bvh: FAILED: inputs that broke the parser copied to $build/new-regressions/ (fix, then keep them in tests/fuzz/regressions/bvh/)"
+  status=1
+fi
+
+# HDF5: every finding through the CLI
+handled=0
+unhandled=0
+for input in "$work"/artifacts/fuzz_hdf5-*; do
+  [ -e "$input" ] || continue
+  code=0
+  timeout -s KILL "$replay_seconds" "$exe" check -q "$input" >"$work/replay/out" 2>"$work/replay/err" || code=$?
+  if [ "$code" = 0 ] || [ "$code" = 65 ]; then
+    handled=$((handled + 1))
+    continue
+  fi
+  unhandled=$((unhandled + 1))
+  kept="tests/fuzz/regressions/hdf5/$(basename "$input" | sed 's/^fuzz_hdf5-//').h5"
+  mkdir -p tests/fuzz/regressions/hdf5
+  cp "$input" "$kept"
+  echo "fuzz fuzz_hdf5: FAILED: declash check exited $code (137: killed at the ${replay_seconds}s deadline) on $input; kept as $kept:"
+  tail -n 3 "$work/replay/err"
+  status=1
+done
+echo "fuzz fuzz_hdf5: findings replayed through declash check: $handled handled (exit 65 or 0), $unhandled not"
 exit $status

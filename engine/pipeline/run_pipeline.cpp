@@ -13,6 +13,7 @@
 #include "engine/batch_engine.hpp"
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/input_checksum.hpp"
+#include "engine/pipeline/shard_context.hpp"
 #include "engine/temporal_falloff.hpp"
 
 namespace declash::engine {
@@ -272,6 +273,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     return &slot;
   };
   auto compute_stage = [&](ShardSlot* slot) -> ShardSlot* {
+    const ComputingShard marker(slot->begin, slot->count);  // named in a crash report
     source.finish_read(slot->frames);
     hash_core_frames(*slot, header.num_joints());
     runner.compute(*slot);
