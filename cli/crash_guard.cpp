@@ -42,17 +42,6 @@ void say_number(std::int64_t value) {
   say(p);
 }
 
-const char* signal_name(int signal) {
-  switch (signal) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGILL: return "SIGILL";
-    case SIGABRT: return "SIGABRT";
-    default: return "a fatal signal";
-  }
-}
-
 // removes the writer's unfinished output, if any, and says so
 void remove_temporary_and_say() {
   io::InputGuardState& s = io::input_guard_state();
@@ -111,16 +100,16 @@ void on_fatal_signal(int signal) {
     say("\n");
     ::_exit(kExitIoError);
   }
-  if (const char* path = io::input_guard_state().parsing_path.load()) {
+  if (const char* path = io::parsing_input_on_this_thread()) {
     say("declash: error: ");
     say(path);
     say(": corrupt: the HDF5 library failed while reading it (");
-    say(signal_name(signal));
+    say(io::signal_name(signal));
     remove_temporary_and_say();
     say(")\n");
     ::_exit(kExitDataError);
   }
-  report_internal_error(signal_name(signal));
+  report_internal_error(io::signal_name(signal));
 }
 
 // an exception nobody caught (thrown from a noexcept function or a destructor, say): the same report,

@@ -2,7 +2,8 @@
 // Last-resort reports for every abnormal end of a run. SIGSEGV, SIGBUS, SIGFPE, SIGILL and SIGABRT, on
 // any thread, and an exception that escapes to std::terminate, end with one line on stderr, the
 // temporary output removed, and a sysexits code, never a core dump:
-//   65 when libhdf5 was parsing an input (an io::ParsingInput span): the file is corrupt;
+//   65 when libhdf5 was parsing an input on the faulting thread (an io::ParsingInput span): the file
+//      is corrupt;
 //   74 when the writer's temporary sits at the file size limit or on a full disk (libhdf5 crashes
 //      after a failed write);
 //   70 anywhere else: a bug in declash ("internal error"), naming the frames of the pipeline shard that

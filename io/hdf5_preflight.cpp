@@ -131,19 +131,6 @@ std::int64_t mapped_bytes() {
   ::_exit(0);
 }
 
-std::string signal_name(int signal) {
-  switch (signal) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGILL: return "SIGILL";
-    case SIGABRT: return "SIGABRT";
-    case SIGKILL: return "SIGKILL";
-    case SIGXCPU: return "SIGXCPU";
-    default: return "signal " + std::to_string(signal);
-  }
-}
-
 // the child's last line on stderr (glibc's "munmap_chunk(): invalid pointer", a sanitizer's summary)
 std::string last_line(int fd) {
   struct stat st {};
@@ -264,7 +251,7 @@ void preflight_hdf5_input(const std::string& path, PreflightScope scope, const P
     if (signal == SIGINT || signal == SIGTERM || signal == SIGHUP)
       throw std::runtime_error(path + ": interrupted while being read in the preflight process");
     const std::string said = last_line(child_stderr.get());
-    std::string detail = signal != 0 ? "killed by " + signal_name(signal)
+    std::string detail = signal != 0 ? std::string("killed by ") + signal_name(signal)
                                      : "the reading process exited with " + std::to_string(WEXITSTATUS(status));
     if (signal == SIGKILL) detail += ", perhaps for using too much memory";
     if (!said.empty()) detail += ": " + said;

@@ -1,5 +1,6 @@
 #include "io/input_guard.hpp"
 
+#include <csignal>
 #include <cstring>
 
 namespace declash::io {
@@ -9,13 +10,18 @@ InputGuardState& input_guard_state() {
   return state;
 }
 
+namespace {
+constinit thread_local const char* t_parsing_input = nullptr;
+}  // namespace
+
 ParsingInput::ParsingInput(const std::string& path, bool /*opening*/) {
-  InputGuardState& s = input_guard_state();
-  s.parsing_path.store(path.c_str());
-  if (const FaultHook fault = s.parsing_fault.load()) fault();
+  t_parsing_input = path.c_str();
+  if (const FaultHook fault = input_guard_state().parsing_fault.load()) fault();
 }
 
-ParsingInput::~ParsingInput() { input_guard_state().parsing_path.store(nullptr); }
+ParsingInput::~ParsingInput() { t_parsing_input = nullptr; }
+
+const char* parsing_input_on_this_thread() { return t_parsing_input; }
 
 void register_temporary_output(const std::string& path) {
   InputGuardState& s = input_guard_state();
@@ -27,6 +33,19 @@ void register_temporary_output(const std::string& path) {
 }
 
 void unregister_temporary_output() { input_guard_state().has_temporary.store(false); }
+
+const char* signal_name(int signal) {
+  switch (signal) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGABRT: return "SIGABRT";
+    case SIGKILL: return "SIGKILL";
+    case SIGXCPU: return "SIGXCPU";
+    default: return "a signal";
+  }
+}
 
 }  // namespace declash::io
 

@@ -16,7 +16,6 @@ namespace declash::io {
 using FaultHook = void (*)();
 
 struct InputGuardState {
-  std::atomic<const char*> parsing_path{nullptr};   // input being parsed by libhdf5, or null
   char temporary[4096] = {};                        // the writer's temporary output, "" when none
   std::atomic<bool> has_temporary{false};
   std::atomic<FaultHook> parsing_fault{nullptr};    // called as each parsing span begins (this process)
@@ -24,8 +23,9 @@ struct InputGuardState {
 };
 InputGuardState& input_guard_state();
 
-// Marks a span in which libhdf5 parses `path` (which must outlive the scope). Scopes do not nest.
-// `opening` says the span is the file's open (kept for the callers; every span is treated alike).
+// Marks a span in which libhdf5 parses `path` (which must outlive the scope) on the calling thread.
+// Scopes do not nest. `opening` says the span is the file's open (kept for the callers; every span is
+// treated alike).
 class ParsingInput {
  public:
   ParsingInput(const std::string& path, bool opening);
@@ -34,8 +34,17 @@ class ParsingInput {
   ParsingInput& operator=(const ParsingInput&) = delete;
 };
 
+// The input libhdf5 is parsing on the calling thread, or null. Per thread: a crash on a worker while
+// the reader thread parses the input is not the input's fault. Safe in a signal handler (a fault is
+// delivered to the thread that caused it).
+const char* parsing_input_on_this_thread();
+
 void register_temporary_output(const std::string& path);
 void unregister_temporary_output();
+
+// "SIGSEGV", "SIGABRT", ... for the signals a crash report names, "a signal" for others; a static
+// string, so safe in a signal handler.
+const char* signal_name(int signal);
 
 }  // namespace declash::io
 

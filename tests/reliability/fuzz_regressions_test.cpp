@@ -59,7 +59,9 @@ TEST(FuzzRegressions, CheckRefusesEveryHdf5RegressionWith65WithinDeadline) {
     SCOPED_TRACE(file.string());
     const ProcessResult r = run_declash({"check", file.string(), "-q"}, timeout_after(kReplayDeadlineSeconds));
     EXPECT_TRUE(exited_with(r, {0, 65})) << r.describe();
-    if (r.exit_code == 65) EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+    if (r.exit_code == 65) {
+      EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+    }
   }
 }
 
@@ -70,7 +72,9 @@ TEST(FuzzRegressions, RepairRefusesEveryHdf5RegressionWith65AndWritesNothing) {
     const ProcessResult r = run_declash({"repair", file.string(), "-o", (out_dir / "out.h5").string(), "-q"},
                                         timeout_after(kReplayDeadlineSeconds));
     EXPECT_TRUE(exited_with(r, {0, 65})) << r.describe();
-    if (r.exit_code == 65) EXPECT_TRUE(files_starting_with(out_dir.path(), "out.h5").empty());
+    if (r.exit_code == 65) {
+      EXPECT_TRUE(files_starting_with(out_dir.path(), "out.h5").empty());
+    }
   }
 }
 
