@@ -75,17 +75,21 @@ summarise() {
   # fork mode's progress lines: "#<runs>: cov: <c> ft: <f> corp: <n> exec/s <r> oom/timeout/crash: a/b/c ..."
   local last
   last=$(grep -E '^#[0-9]+: cov: ' "$work/$name.log" | tail -n 1 || true)
-  local seed_count new_count findings
+  local seed_count new_count findings kind
   seed_count=$(ls "$seeds" | wc -l)
   new_count=$(ls "$corpus" | wc -l)
-  findings=$(compgen -G "$work/artifacts/$name-*" | wc -l || true)
+  # counted from the saved inputs: the last progress line may predate the last finding
+  findings=""
+  for kind in crash timeout oom leak; do
+    findings+="$kind $(compgen -G "$work/artifacts/$name-$kind-*" | wc -l || true), "
+  done
   echo "== fuzz $name: $(cat "$work/$name.seconds") s, $fork fork job(s)"
   if [ -z "$last" ]; then
     echo "fuzz $name: no progress line in the log (did it start?); last lines:"
     tail -n 30 "$work/$name.log"
     return 1
   fi
-  echo "fuzz $name: executions $(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last"), $(sed -E 's/.*(cov: [0-9]+ ft: [0-9]+).*/\1/' <<<"$last"), corpus $new_count new inputs (+ $seed_count seeds), findings $findings ($(sed -E 's/.*(oom\/timeout\/crash: [0-9\/]+).*/\1/' <<<"$last"))"
+  echo "fuzz $name: executions $(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last"), $(sed -E 's/.*(cov: [0-9]+ ft: [0-9]+).*/\1/' <<<"$last"), corpus $new_count new inputs (+ $seed_count seeds), findings: ${findings%, }"
 }
 
 echo "== fuzz: fuzz_bvh and fuzz_hdf5, ${seconds}s each, fork mode"

@@ -18,6 +18,14 @@ namespace {
 constexpr int kExitDataError = 65;
 constexpr int kExitSoftware = 70;
 
+// under the sanitizers the preflight sets no address-space limit, and ASan's allocator replaces glibc's
+// (whose abort on the corrupted heap the hostile-file test expects)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 class CrashGuard : public ::testing::Test {
  protected:
   // 6000 frames in chunks of 256: shards of 1024 frames are [0, 1024), [1024, 2048), ...
@@ -43,7 +51,10 @@ std::size_t lines_in(const std::string& text) { return static_cast<std::size_t>(
 // what every guarded end shares: the code, one line, nothing left in the output folder
 void expect_guarded_end(const ProcessResult& r, int code, const fs::path& out_dir) {
   EXPECT_TRUE(exited_with(r, {code})) << r.describe();
-  EXPECT_EQ(lines_in(r.err), 1u) << r.err;
+  // (sanitizer builds pass a failed preflight child's own report through, before the one line)
+  if (!kSanitized) {
+    EXPECT_EQ(lines_in(r.err), 1u) << r.err;
+  }
   EXPECT_TRUE(files_starting_with(out_dir, "out.h5").empty()) << "output or temporary left behind";
 }
 
@@ -119,12 +130,6 @@ TEST_F(CrashGuard, HangInPreflightChildIsRefusedAtTheDeadline) {
       << r.err;
 }
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-
 TEST_F(CrashGuard, MemoryBlowUpInPreflightChildIsCorruptInput) {
   if (kSanitized) GTEST_SKIP() << "the preflight sets no address-space limit under the sanitizers";
   const ScratchDir out_dir("oom");
@@ -155,9 +160,9 @@ void expect_every_command_refuses(const fs::path& file) {
     SCOPED_TRACE(input + ": " + args[0] + " " + args[1]);
     const ProcessResult r = run_declash(args);
     expect_guarded_end(r, kExitDataError, out_dir.path());
-    EXPECT_NE(r.err.find(input + ": corrupt: the HDF5 library failed while reading it (killed by SIGABRT"),
-              std::string::npos)
-        << r.err;
+    const std::string expected =
+        kSanitized ? input + ":" : input + ": corrupt: the HDF5 library failed while reading it (killed by SIGABRT";
+    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
   }
 }
 
