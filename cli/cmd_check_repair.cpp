@@ -16,6 +16,7 @@
 #include "cli/report.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
 #include "io/error.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 
@@ -44,6 +45,8 @@ void run(CheckRepairOptions& o, bool repair) {
   paths.add_output(o.output, repair ? "-o" : "--frames-out");
   paths.add_json_output(o.json);
   paths.check();
+  // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
+  io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
   io::Hdf5Reader reader(o.input);
 
   io::WriteOptions write_options;

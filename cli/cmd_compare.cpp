@@ -17,6 +17,7 @@
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
 #include "io/error.hpp"
+#include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 
 namespace declash::cli {
@@ -119,6 +120,8 @@ void run(const CompareOptions& o) {
   paths.add_input(o.repaired, "the repaired file (the second argument)");
   paths.add_json_output(o.json);
   paths.check();
+  io::preflight_hdf5_input(o.original);
+  io::preflight_hdf5_input(o.repaired);
   io::Hdf5Reader original(o.original);
   io::Hdf5Reader repaired(o.repaired);
   const engine::MotionHeader& header = original.header();

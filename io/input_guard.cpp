@@ -1,6 +1,6 @@
 #include "io/input_guard.hpp"
 
-#include <chrono>
+#include <csignal>
 #include <cstring>
 
 namespace declash::io {
@@ -10,20 +10,18 @@ InputGuardState& input_guard_state() {
   return state;
 }
 
-ParsingInput::ParsingInput(const std::string& path, bool opening) {
-  InputGuardState& s = input_guard_state();
-  s.parsing_path.store(path.c_str());
-  if (opening) {
-    const auto now = std::chrono::steady_clock::now().time_since_epoch();
-    s.opening_since_ms.store(std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
-  }
+namespace {
+constinit thread_local const char* t_parsing_input = nullptr;
+}  // namespace
+
+ParsingInput::ParsingInput(const std::string& path, bool /*opening*/) {
+  t_parsing_input = path.c_str();
+  if (const FaultHook fault = input_guard_state().parsing_fault.load()) fault();
 }
 
-ParsingInput::~ParsingInput() {
-  InputGuardState& s = input_guard_state();
-  s.opening_since_ms.store(0);
-  s.parsing_path.store(nullptr);
-}
+ParsingInput::~ParsingInput() { t_parsing_input = nullptr; }
+
+const char* parsing_input_on_this_thread() { return t_parsing_input; }
 
 void register_temporary_output(const std::string& path) {
   InputGuardState& s = input_guard_state();
@@ -35,6 +33,19 @@ void register_temporary_output(const std::string& path) {
 }
 
 void unregister_temporary_output() { input_guard_state().has_temporary.store(false); }
+
+const char* signal_name(int signal) {
+  switch (signal) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGABRT: return "SIGABRT";
+    case SIGKILL: return "SIGKILL";
+    case SIGXCPU: return "SIGXCPU";
+    default: return "a signal";
+  }
+}
 
 }  // namespace declash::io
 
