@@ -149,7 +149,7 @@ void walk_chunk_index(hid_t dataset) {
 }  // namespace
 
 void walk_input_metadata(Hdf5Reader& reader, bool include_copied_objects) {
-  const h5::ErrorPrinterGuard quiet;
+  const h5::LibraryScope scope;  // the lock (when calls are serialised) and a silenced printer
   const Hdf5Reader::Impl& impl = reader.impl();
   walk_chunk_index(impl.rotation.get());
   walk_chunk_index(impl.translation.get());
