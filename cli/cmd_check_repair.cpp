@@ -26,6 +26,7 @@ struct CheckRepairOptions {
   std::string input;
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
+  bool exit_code = false;  // check: exit 1 when any frame collides
 };
 
 // Detection without --frames-out writes nothing.
@@ -84,12 +85,18 @@ void run(CheckRepairOptions& o, bool repair) {
   const ReportContext context{verb, o.input, o.output};
   if (!o.json.empty()) write_text_file_atomically(o.json, format_json_summary(summary, context));
   if (!o.run.quiet) std::fputs(format_summary_table(summary, context).c_str(), stdout);
+  // as `git diff --exit-code`: 1 tells a pipeline that collisions were found (CLI11's RuntimeError carries it)
+  if (!repair && o.exit_code && summary.total.colliding_before > 0) {
+    std::fflush(stdout);
+    throw CLI::RuntimeError(1);
+  }
 }
 
 void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required();
   cmd->add_option("--json", o.json, "Also write the JSON summary here");
-  add_engine_options(*cmd, o.run, repair);
+  add_model_options(*cmd, o.run.params, o.run.checks);
+  add_repair_options(*cmd, o.run, !repair);
   add_logging_options(*cmd, o.run);
 }
 
@@ -100,6 +107,7 @@ void add_check_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("check", "Detect self-collisions (FK, broadphase, exact energies); changes nothing");
   add_common(cmd, *options, false);
   cmd->add_option("--frames-out", options->output, "Write per-frame, per-clip and per-pair statistics to this HDF5 file");
+  cmd->add_flag("--exit-code", options->exit_code, "Exit with 1 when any frame collides (0 when none does), as git diff --exit-code");
   cmd->callback([options] { run(*options, false); });
 }
 

@@ -1,21 +1,31 @@
 // declash compare ORIGINAL.h5 REPAIRED.h5: how a repair changed a dataset (engine/motion_metrics.hpp):
 // colliding frames left within 0.1 mm / 1 mm / at E = 0, joint rotation changes, jitter added.
-// Energies are recomputed with the engine's detection on both files, with the given parameters.
+// Energies are recomputed with the engine's detection on both files, with the collision model the repair
+// recorded in its /provenance (flags given on the command line override it, with a warning). The input
+// checksum the repair recorded must be the original's: two files that are not original and repair of
+// each other are refused, and two given in swapped order are compared the right way round, with a warning.
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/commands.hpp"
+#include "cli/common_options.hpp"
+#include "cli/number_text.hpp"
 #include "cli/report.hpp"
 #include "engine/batch_engine.hpp"
 #include "engine/motion_metrics.hpp"
 #include "engine/pipeline/clip_segments.hpp"
+#include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
 #include "io/error.hpp"
 #include "io/hdf5_reader.hpp"
+#include "io/provenance.hpp"
 
 namespace declash::cli {
 namespace {
@@ -24,9 +34,54 @@ struct CompareOptions {
   std::string original;
   std::string repaired;
   std::string json;
-  engine::Params params;
+  engine::Params params;   // as parsed: defaults where a flag was not given
+  FlagChecks checks;
   bool quiet = false;
+  const CLI::App* command = nullptr;  // to tell which flags were given
 };
+
+// the model flags compare takes: the Params field each sets, how to copy it and how it reads
+struct ModelFlag {
+  const char* flag;
+  const char* field;
+  void (*copy)(const engine::Params& from, engine::Params& to);
+  std::string (*text)(const engine::Params& p);
+};
+std::string yes_no(bool value) { return value ? "on" : "off"; }
+const ModelFlag kModelFlags[] = {
+    {"--rho", "rho", [](const engine::Params& f, engine::Params& t) { t.rho = f.rho; },
+     [](const engine::Params& p) { return shortest_decimal(p.rho); }},
+    {"--lambda", "lambda", [](const engine::Params& f, engine::Params& t) { t.lambda = f.lambda; },
+     [](const engine::Params& p) { return shortest_decimal(p.lambda); }},
+    {"--exclude-depth", "exclude_depth", [](const engine::Params& f, engine::Params& t) { t.exclude_depth = f.exclude_depth; },
+     [](const engine::Params& p) { return std::to_string(p.exclude_depth); }},
+    {"--exclude-rest-overlaps", "exclude_rest_overlaps",
+     [](const engine::Params& f, engine::Params& t) { t.exclude_rest_overlaps = f.exclude_rest_overlaps; },
+     [](const engine::Params& p) { return yes_no(p.exclude_rest_overlaps); }},
+    {"--quat-tolerance", "quat_norm_tolerance",
+     [](const engine::Params& f, engine::Params& t) { t.quat_norm_tolerance = f.quat_norm_tolerance; },
+     [](const engine::Params& p) { return shortest_decimal(p.quat_norm_tolerance); }},
+    {"--renormalize", "renormalize", [](const engine::Params& f, engine::Params& t) { t.renormalize = f.renormalize; },
+     [](const engine::Params& p) { return yes_no(p.renormalize); }},
+};
+
+std::string hex16(std::uint64_t value) {
+  char text[20];
+  std::snprintf(text, sizeof text, "%016" PRIx64, value);
+  return text;
+}
+
+// the checksum a check or repair records for its input: skeleton and every frame as read
+std::uint64_t input_checksum(const engine::MotionHeader& header, const engine::FrameBlock& frames) {
+  engine::InputChecksum checksum;
+  checksum.add_skeleton(header);
+  const int joints = header.num_joints();
+  const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames.count); ++f)
+    checksum.add_frame_hash(engine::InputChecksum::frame_hash(frames.local_rotation.data() + f * per_frame, joints,
+                                                              frames.root_translation.data() + f * 3));
+  return checksum.value();
+}
 
 // per-frame energies of every frame, each clip with its own skeleton
 std::vector<engine::EnergyParts> frame_energies(const engine::MotionHeader& header, const engine::Params& params,
@@ -56,10 +111,16 @@ std::string percent(std::int64_t part, std::int64_t whole) {
   return text;
 }
 
-std::string format_table(const engine::MotionMetrics& m, const CompareOptions& o) {
+std::string model_text(const engine::Params& p) {
+  return "rho " + shortest_decimal(p.rho) + ", lambda " + shortest_decimal(p.lambda) + ", exclude depth " +
+         std::to_string(p.exclude_depth) + (p.exclude_rest_overlaps ? ", rest overlaps excluded" : "");
+}
+
+std::string format_table(const engine::MotionMetrics& m, const CompareOptions& o, const engine::Params& params) {
   std::ostringstream out;
   char line[160];
   out << "compare " << o.original << " -> " << o.repaired << "\n";
+  out << "  collision model: " << model_text(params) << "\n";
   std::snprintf(line, sizeof line, "  frames %" PRId64 ", changed %" PRId64 ", colliding before %" PRId64
                 ", after %" PRId64 "\n", m.frames, m.frames_changed, m.colliding_before, m.colliding_after);
   out << line;
@@ -77,15 +138,16 @@ std::string format_table(const engine::MotionMetrics& m, const CompareOptions& o
   return out.str();
 }
 
-std::string number(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.9g", v);
-  return text;
-}
+std::string number(double v) { return shortest_decimal(v); }
 
-std::string format_json(const engine::MotionMetrics& m) {
+std::string format_json(const engine::MotionMetrics& m, const engine::Params& p) {
   std::ostringstream o;
   o << "{\n";
+  o << "  \"parameters\": {\"rho\": " << shortest_decimal(p.rho) << ", \"lambda\": " << shortest_decimal(p.lambda)
+    << ", \"exclude_depth\": " << p.exclude_depth
+    << ", \"exclude_rest_overlaps\": " << (p.exclude_rest_overlaps ? "true" : "false")
+    << ", \"quat_norm_tolerance\": " << shortest_decimal(p.quat_norm_tolerance)
+    << ", \"renormalize\": " << (p.renormalize ? "true" : "false") << "},\n";
   o << "  \"frames\": " << m.frames << ",\n";
   o << "  \"frames_changed\": " << m.frames_changed << ",\n";
   o << "  \"colliding_frames_before\": " << m.colliding_before << ",\n";
@@ -108,30 +170,80 @@ void read_all(io::Hdf5Reader& reader, engine::FrameBlock& block) {
   reader.read(0, reader.header().num_frames, block);
 }
 
-void run(const CompareOptions& o) {
-  io::Hdf5Reader original(o.original);
-  io::Hdf5Reader repaired(o.repaired);
-  const engine::MotionHeader& header = original.header();
-  const engine::MotionHeader& other = repaired.header();
-  // the two files must describe the same frames of the same body
-  if (other.num_frames != header.num_frames || other.num_joints() != header.num_joints() ||
-      other.clips.size() != header.clips.size() || other.skeleton.joint_parent != header.skeleton.joint_parent)
-    throw io::Error(io::ErrorKind::bad_data, o.repaired + ": not the same frames, joints and clips as " + o.original);
-  engine::FrameBlock before, after;
-  read_all(original, before);
-  read_all(repaired, after);
+// The collision model to judge with: the repair's recorded one, overridden by the flags given.
+engine::Params collision_model(const CompareOptions& o, const io::Provenance& provenance, const std::string& repaired) {
+  engine::Params params;
+  const std::vector<std::string> recorded = io::apply_provenance_params(provenance, params);
+  const engine::Params from_repair = params;
+  for (const ModelFlag& m : kModelFlags) {
+    if (o.command->get_option(m.flag)->count() == 0) continue;
+    m.copy(o.params, params);
+    const bool was_recorded = std::find(recorded.begin(), recorded.end(), m.field) != recorded.end();
+    if (was_recorded && m.text(params) != m.text(from_repair))
+      spdlog::warn("{} {} overrides the {} {} that {} records: the repair is judged with a model it did not use", m.flag,
+                   m.text(params), m.field, m.text(from_repair), repaired);
+  }
+  if (recorded.empty()) spdlog::warn("{} records no repair parameters; comparing with the flags given (or defaults)", repaired);
+  return params;
+}
 
-  const engine::Skeleton base = engine::build_skeleton(header.skeleton, o.params);
-  const std::vector<engine::Skeleton> skeletons = engine::build_clip_skeletons(header, o.params);
+void run(CompareOptions& o) {
+  o.checks.run();
+  io::Hdf5Reader first(o.original);
+  io::Hdf5Reader second(o.repaired);
+  // the two files must describe the same frames of the same body
+  if (second.header().num_frames != first.header().num_frames || second.header().num_joints() != first.header().num_joints() ||
+      second.header().clips.size() != first.header().clips.size() ||
+      second.header().skeleton.joint_parent != first.header().skeleton.joint_parent)
+    throw io::Error(io::ErrorKind::bad_data, o.repaired + ": not the same frames, joints and clips as " + o.original);
+  engine::FrameBlock first_frames, second_frames;
+  read_all(first, first_frames);
+  read_all(second, second_frames);
+
+  // which file is the repair of which: the repair's /provenance records its input's checksum
+  const io::Provenance first_provenance = io::read_provenance(o.original);
+  const io::Provenance second_provenance = io::read_provenance(o.repaired);
+  const std::string first_sum = hex16(input_checksum(first.header(), first_frames));
+  const std::string second_sum = hex16(input_checksum(second.header(), second_frames));
+  bool swapped = false;
+  if (second_provenance.is_repair()) {
+    if (second_provenance.input_checksum() != first_sum &&
+        !(first_provenance.is_repair() && first_provenance.input_checksum() == second_sum))
+      throw io::Error(io::ErrorKind::bad_data,
+                      o.repaired + ": is the repair of an input with checksum " + second_provenance.input_checksum() +
+                          ", but " + o.original + " has checksum " + first_sum +
+                          ": the two files are not original and repair of one another");
+    swapped = second_provenance.input_checksum() != first_sum;
+  } else if (first_provenance.is_repair()) {
+    if (first_provenance.input_checksum() != second_sum)
+      throw io::Error(io::ErrorKind::bad_data,
+                      o.original + ": is the repair of an input with checksum " + first_provenance.input_checksum() +
+                          ", but " + o.repaired + " has checksum " + second_sum +
+                          ": the two files are not original and repair of one another");
+    swapped = true;
+  }
+  CompareOptions named = o;
+  if (swapped) {
+    spdlog::warn("{} is the repair of {}: the files were given in swapped order; comparing {} -> {}", o.original,
+                 o.repaired, o.repaired, o.original);
+    std::swap(named.original, named.repaired);
+  }
+  const engine::MotionHeader& header = swapped ? second.header() : first.header();
+  const engine::FrameBlock& before = swapped ? second_frames : first_frames;
+  const engine::FrameBlock& after = swapped ? first_frames : second_frames;
+  const engine::Params params = collision_model(o, swapped ? first_provenance : second_provenance, named.repaired);
+
+  const engine::Skeleton base = engine::build_skeleton(header.skeleton, params);
+  const std::vector<engine::Skeleton> skeletons = engine::build_clip_skeletons(header, params);
   std::vector<engine::ClipRange> clips;
   for (std::size_t k = 0; k < header.clips.size(); ++k)
     clips.push_back({&skeletons[k], header.clips[k].start, header.clips[k].length});
-  const std::vector<engine::EnergyParts> e_before = frame_energies(header, o.params, base, skeletons, before.local_rotation);
-  const std::vector<engine::EnergyParts> e_after = frame_energies(header, o.params, base, skeletons, after.local_rotation);
+  const std::vector<engine::EnergyParts> e_before = frame_energies(header, params, base, skeletons, before.local_rotation);
+  const std::vector<engine::EnergyParts> e_after = frame_energies(header, params, base, skeletons, after.local_rotation);
   const engine::MotionMetrics m = engine::compare_motion(clips, header.num_joints(), before.local_rotation,
                                                          after.local_rotation, before.root_translation, e_before, e_after);
-  if (!o.json.empty()) write_text_file_atomically(o.json, format_json(m));
-  if (!o.quiet) std::fputs(format_table(m, o).c_str(), stdout);
+  if (!o.json.empty()) write_text_file_atomically(o.json, format_json(m, params));
+  if (!o.quiet) std::fputs(format_table(m, named, params).c_str(), stdout);
 }
 
 }  // namespace
@@ -142,13 +254,9 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("original", options->original, "The dataset before repair")->required();
   cmd->add_option("repaired", options->repaired, "The same dataset after repair")->required();
   cmd->add_option("--json", options->json, "Also write the metrics as JSON here");
-  cmd->add_option("--rho", options->params.rho, "Sphere radius per meter of bone length")->capture_default_str();
-  cmd->add_option("--lambda", options->params.lambda, "Weight of the capsule energy")->capture_default_str();
-  cmd->add_option("--exclude-depth", options->params.exclude_depth, "Joint pairs this close in the tree are not tested")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  cmd->add_flag("--exclude-rest-overlaps", options->params.exclude_rest_overlaps,
-                "Also skip pairs that already overlap in the rest pose (as repair --exclude-rest-overlaps)");
+  // the collision model: by default the one the repair recorded in its /provenance
+  add_model_options(*cmd, options->params, options->checks);
+  options->command = cmd;
   cmd->add_flag("-q,--quiet", options->quiet, "Print nothing (with --json)");
   cmd->callback([options] { run(*options); });
 }

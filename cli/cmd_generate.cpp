@@ -27,9 +27,11 @@ struct GenerateOptions {
   std::string quat_order = "xyzw";
   std::int64_t chunk_frames = 1024;
   bool quiet = false;
+  FlagChecks checks;
 };
 
 void generate(const GenerateOptions& o) {
+  o.checks.run();
   check_output_path(o.output);
   datasets::GeneratorOptions g;
   g.skeleton = o.skeleton == "robot" ? datasets::SkeletonKind::robot : datasets::SkeletonKind::smpl24;
@@ -71,23 +73,24 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--skeleton", o->skeleton, "smpl24 (SMPL-like, 24 joints) or robot (H1-like humanoid)")
       ->check(CLI::IsMember({"smpl24", "robot"}))
       ->capture_default_str();
-  cmd->add_option("--frames", o->frames, "Total frames")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--clips", o->clips, "Number of clips")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Total frames")->capture_default_str();
+  cmd->add_option("--clips", o->clips, "Number of clips")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-  cmd->add_option("--colliding", o->colliding, "Fraction of frames pushed into self-collision")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--fps", o->fps, "Frames per second of every clip")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--colliding", o->colliding, "Fraction of frames pushed into self-collision")->capture_default_str();
+  cmd->add_option("--fps", o->fps, "Frames per second of every clip")->capture_default_str();
   cmd->add_option("--compression", o->compression, "none or gzip (deflate + shuffle)")
       ->check(CLI::IsMember({"none", "gzip"}))
       ->capture_default_str();
   cmd->add_option("--quat-order", o->quat_order, "Quaternion order stored in the file")
       ->check(CLI::IsMember({"xyzw", "wxyz"}))
       ->capture_default_str();
-  cmd->add_option("--chunk-frames", o->chunk_frames, "HDF5 chunk length along frames")
-      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 24))
-      ->capture_default_str();
+  cmd->add_option("--chunk-frames", o->chunk_frames, "HDF5 chunk length along frames")->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  o->checks.at_least("--frames", o->frames, std::int64_t{1});
+  o->checks.at_least("--clips", o->clips, 1);
+  o->checks.within("--colliding", o->colliding, 0.0, 1.0);
+  o->checks.greater_than("--fps", o->fps, 0.0f);
+  o->checks.within("--chunk-frames", o->chunk_frames, std::int64_t{1}, std::int64_t{1} << 24);
   cmd->callback([o] { generate(*o); });
 }
 

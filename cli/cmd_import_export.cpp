@@ -2,11 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/number_text.hpp"
 #include "engine/pipeline/copy_frames.hpp"
 #include "engine/pipeline/memory_frames.hpp"
 #include "io/bvh_import.hpp"
@@ -24,6 +26,8 @@ struct ImportOptions {
   std::string unit = "cm";
   std::string quat_order = "xyzw";
   std::string compression = "none";
+  bool force = false;            // "I know, do it anyway": an implausible body height after --unit
+  bool skip_mismatched = false;  // leave out files whose topology differs from the first
 };
 
 struct ExportOptions {
@@ -39,25 +43,92 @@ io::LengthUnit unit_or_usage_error(const std::string& text) {
   return *unit;
 }
 
-void import_bvh(const ImportOptions& o) {
-  const io::LengthUnit unit = unit_or_usage_error(o.unit);
-  check_output_path(o.output);
-  std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
-  std::vector<std::string> warnings;
-  const engine::MotionData data = io::import_bvh_paths(inputs, unit, &warnings);
-  for (const std::string& w : warnings) spdlog::warn("{}", w);
+// A body this tall after unit conversion means a wrong --unit (DESIGN: meters); refused unless --force.
+constexpr double kMinBodyHeight = 0.3, kMaxBodyHeight = 3.0;
 
+void refuse_implausible_heights(const io::BvhImportFacts& facts, const ImportOptions& o) {
+  std::string problem;
+  if (facts.max_height > kMaxBodyHeight)
+    problem = facts.max_height_file + " is " + shortest_decimal(facts.max_height) + " m tall (more than " +
+              shortest_decimal(kMaxBodyHeight) + " m)";
+  else if (facts.min_height < kMinBodyHeight)
+    problem = facts.min_height_file + " is " + shortest_decimal(facts.min_height) + " m tall (less than " +
+              shortest_decimal(kMinBodyHeight) + " m)";
+  if (problem.empty()) return;
+  if (o.force) {
+    spdlog::warn("--unit {}: {}; importing anyway (--force)", o.unit, problem);
+    return;
+  }
+  throw CLI::ValidationError("--unit " + o.unit + " looks wrong: after conversion " + problem +
+                             "; give the files' unit (cm, m, mm, in or meters per unit, CMU: 0.056), or --force to "
+                             "import anyway");
+}
+
+void write_dataset(const engine::MotionData& data, const std::string& output, const ImportOptions& o) {
   io::WriteOptions w;
   w.mode = io::WriteMode::frames;
   w.quat_order = *io::parse_quat_order(o.quat_order);
   w.layout.gzip_level = o.compression == "gzip" ? 4 : -1;
   w.layout.shuffle = o.compression == "gzip";
   w.command = "import bvh";
-  io::Hdf5Writer writer(o.output, data.header, w);
+  io::Hdf5Writer writer(output, data.header, w);
   engine::MemorySource source(data, w.layout.chunk_frames);
   engine::copy_frames(source, writer, 8 * w.layout.chunk_frames);
-  spdlog::info("wrote {}: {} clips, {} frames, {} joints", o.output, data.header.clips.size(), data.header.num_frames,
-               data.header.num_joints());
+  spdlog::info("wrote {}: {}, {} frames, {} joints", output, count_noun(static_cast<long long>(data.header.clips.size()), "clip"),
+               data.header.num_frames, data.header.num_joints());
+}
+
+// -o naming a folder (an existing one, or a path ending in '/'): one dataset per topology in it
+bool output_is_folder(const std::string& output) {
+  std::error_code error;
+  return (!output.empty() && output.back() == '/') || std::filesystem::is_directory(output, error);
+}
+
+void import_bvh(const ImportOptions& o) {
+  const io::LengthUnit unit = unit_or_usage_error(o.unit);
+  const bool by_topology = output_is_folder(o.output);
+  if (by_topology) check_output_folder(o.output);
+  else check_output_path(o.output);
+  std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
+  std::vector<std::string> warnings;
+  io::BvhImportFacts facts;
+  facts.skip_mismatched = o.skip_mismatched;
+  if (!by_topology) {
+    const engine::MotionData data = io::import_bvh_paths(inputs, unit, &warnings, &facts);
+    for (const std::string& w : warnings) spdlog::warn("{}", w);
+    refuse_implausible_heights(facts, o);
+    if (!facts.skipped.empty()) {
+      spdlog::warn("skipped {} whose topology differs from the first file's (--skip-mismatched):",
+                   count_noun(static_cast<long long>(facts.skipped.size()), "file"));
+      for (const std::string& file : facts.skipped) spdlog::warn("  {}", file);
+    }
+    write_dataset(data, o.output, o);
+    return;
+  }
+  std::vector<io::BvhTopologyDataset> datasets = io::import_bvh_by_topology(io::collect_bvh_sources(inputs), unit, &warnings, &facts);
+  for (const std::string& w : warnings) spdlog::warn("{}", w);
+  refuse_implausible_heights(facts, o);
+  std::filesystem::create_directories(o.output);
+  std::vector<std::string> written;
+  for (const io::BvhTopologyDataset& d : datasets) {
+    const std::string file = (std::filesystem::path(o.output) / (d.name + ".h5")).string();
+    check_output_path(file);
+    write_dataset(d.data, file, o);
+    written.push_back(file + ": " + count_noun(static_cast<long long>(d.files.size()), "file") + ", " +
+                      std::to_string(d.data.header.num_joints()) + " joints, first " + d.files.front());
+  }
+  std::printf("%s in %s, one per topology:\n", count_noun(static_cast<long long>(written.size()), "dataset").c_str(),
+              o.output.c_str());
+  for (const std::string& line : written) std::printf("  %s\n", line.c_str());
+}
+
+// the names of the file's clips, for a message: the first 20 and how many more
+std::string clip_list(const engine::MotionHeader& header) {
+  constexpr std::size_t kListed = 20;
+  std::string list;
+  for (std::size_t k = 0; k < std::min(kListed, header.clips.size()); ++k) list += (k ? ", " : "") + header.clips[k].name;
+  if (header.clips.size() > kListed) list += ", ... and " + std::to_string(header.clips.size() - kListed) + " more";
+  return list;
 }
 
 void export_bvh(const ExportOptions& o) {
@@ -67,11 +138,19 @@ void export_bvh(const ExportOptions& o) {
   std::vector<std::size_t> clips;
   for (std::size_t k = 0; k < header.clips.size(); ++k)
     if (o.clip.empty() || header.clips[k].name == o.clip) clips.push_back(k);
-  if (clips.empty()) throw io::Error(io::ErrorKind::bad_data, o.input + ":/clips/name: no clip named " + o.clip);
+  if (clips.empty())
+    throw CLI::ValidationError("--clip: " + o.input + " has no clip named '" + o.clip + "'; its " +
+                               count_noun(static_cast<long long>(header.clips.size()), "clip") + ": " + clip_list(header));
 
-  // one named clip to a .bvh path (or into a folder); all clips into a folder
+  // a .bvh output is one file: one clip (named, or the file's only one); anything else is a folder
   const std::filesystem::path out(o.output);
-  const bool single_file = !o.clip.empty() && out.extension() == ".bvh";
+  const bool single_file = out.extension() == ".bvh" || out.extension() == ".BVH";
+  if (single_file && clips.size() > 1)
+    throw CLI::ValidationError("-o " + o.output + ": a .bvh file holds one clip, but " + o.input + " has " +
+                               count_noun(static_cast<long long>(clips.size()), "clip") +
+                               ": give --clip NAME to export one, or a folder for all");
+  if (single_file) check_output_path(o.output);
+  else check_output_folder(o.output);
   if (!single_file) std::filesystem::create_directories(out);
   engine::FrameBlock frames;
   for (const std::size_t k : clips) {
@@ -92,13 +171,18 @@ void add_import_command(CLI::App& app) {
   import->require_subcommand(1);
   CLI::App* cmd = import->add_subcommand("bvh", "BVH files or folders (searched recursively) into one dataset");
   cmd->add_option("inputs", o->inputs, "BVH files or folders")->required();
-  cmd->add_option("-o,--output", o->output, "Output HDF5 file")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Output HDF5 file, or a folder (an existing one, or ending in /) for one dataset per topology")
+      ->required();
   cmd->add_option("--unit", o->unit, "Length unit of the files: cm, m, mm, in or meters per unit (CMU: 0.056)")
       ->capture_default_str();
   cmd->add_option("--quat-order", o->quat_order, "Quaternion order to store (MuJoCo / Isaac Lab users: wxyz)")
       ->check(CLI::IsMember({"xyzw", "wxyz"}))
       ->capture_default_str();
   cmd->add_option("--compression", o->compression, "none or gzip")->check(CLI::IsMember({"none", "gzip"}))->capture_default_str();
+  cmd->add_flag("--skip-mismatched", o->skip_mismatched,
+                "Leave out (and list) files whose skeleton differs from the first file's, instead of stopping");
+  cmd->add_flag("--force", o->force, "I know, do it anyway: import even when --unit gives a body under 0.3 m or over 3 m");
   cmd->callback([o] { import_bvh(*o); });
 }
 
@@ -108,7 +192,8 @@ void add_export_command(CLI::App& app) {
   exp->require_subcommand(1);
   CLI::App* cmd = exp->add_subcommand("bvh", "Clips as BVH files (one named clip, or all into a folder)");
   cmd->add_option("input", o->input, "Motion dataset (declash.motion HDF5)")->required();
-  cmd->add_option("-o,--output", o->output, "Output folder, or a .bvh file with --clip")->required();
+  cmd->add_option("-o,--output", o->output, "Output folder, or a .bvh file for one clip (--clip, or a one-clip file)")
+      ->required();
   cmd->add_option("--clip", o->clip, "Only this clip (by name)");
   cmd->add_option("--unit", o->unit, "Length unit to write: cm, m, mm, in or meters per unit")->capture_default_str();
   cmd->callback([o] { export_bvh(*o); });

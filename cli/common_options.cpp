@@ -1,5 +1,6 @@
 #include "cli/common_options.hpp"
 
+#include <oneapi/tbb/info.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -9,50 +10,71 @@
 namespace declash::cli {
 
 void add_logging_options(CLI::App& cmd, RunOptions& o) {
-  cmd.add_option("--threads", o.threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--threads", o.threads, "Worker threads; 0 (the default) uses all cores, more than the cores are capped")
+      ->capture_default_str();
   cmd.add_option("--batch-frames", o.batch_frames, "Frames per SoA batch (results do not depend on it)")
-      ->check(CLI::Range(1, 65536))
       ->capture_default_str();
   cmd.add_option("--shard-frames", o.shard_frames,
                  "Frames per pipeline shard, rounded up to the HDF5 chunk (results do not depend on it)")
-      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 30))
       ->capture_default_str();
   cmd.add_flag("-q,--quiet", o.quiet, "No progress and no log lines except errors");
   cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
+  o.checks.at_least("--threads", o.threads, 0);
+  o.checks.within("--batch-frames", o.batch_frames, 1, 65536);
+  o.checks.within("--shard-frames", o.shard_frames, std::int64_t{1}, std::int64_t{1} << 30);
 }
 
-void add_engine_options(CLI::App& cmd, RunOptions& o, bool with_method) {
-  engine::Params& p = o.params;
-  if (with_method)
-    cmd.add_option("--method", o.method, "Repair method: separate (contacts separate, pose kept close, smooth in time) or seed (the paper's, exactly)")
-        ->check(CLI::IsMember({"seed", "separate"}))
-        ->capture_default_str();
-  cmd.add_option("--rho", p.rho, "Sphere radius per meter of bone length")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--lambda", p.lambda, "Weight of the capsule energy")->check(CLI::NonNegativeNumber)->capture_default_str();
+void add_model_options(CLI::App& cmd, engine::Params& p, FlagChecks& checks) {
+  cmd.add_option("--rho", p.rho, "Sphere radius per meter of bone length")->capture_default_str();
+  cmd.add_option("--lambda", p.lambda, "Weight of the capsule energy")->capture_default_str();
   cmd.add_option("--exclude-depth", p.exclude_depth, "Joint pairs this close in the tree are not tested (siblings never are)")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  cmd.add_option("--step-size", p.step_size, "Gradient step size eta")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--steps", p.steps, "Gradient steps per colliding frame")->check(CLI::Range(0, 1000000))->capture_default_str();
-  cmd.add_option("--tolerance", p.tolerance, "Meters: deepest remaining penetration that counts as repaired")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd.add_flag("--exclude-rest-overlaps", p.exclude_rest_overlaps,
                "Also skip pairs that already overlap in the rest pose (listed in the statistics)");
   cmd.add_option("--quat-tolerance", p.quat_norm_tolerance,
                  "A frame with |q| further than this from 1 is marked invalid and left untouched")
-      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd.add_flag("--renormalize", p.renormalize, "Normalise finite non-unit quaternions instead of marking the frame invalid");
-  cmd.add_option("--margin", p.margin, "Method separate: meters of clearance to aim for")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd.add_option("--prior-weight", p.prior_weight, "Method separate: weight of staying close to the original pose")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd.add_option("--falloff-frames", p.falloff_frames, "Method separate: half-width of the temporal blending window")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
+  checks.greater_than("--rho", p.rho, 0.0f);
+  checks.at_least("--lambda", p.lambda, 0.0f);
+  checks.within("--exclude-depth", p.exclude_depth, 1, 1000);
+  checks.greater_than("--quat-tolerance", p.quat_norm_tolerance, 0.0f);
+}
+
+void add_repair_options(CLI::App& cmd, RunOptions& o, bool for_check) {
+  engine::Params& p = o.params;
+  // on check these flags are hidden from --help and refused: a check detects, it changes no frame
+  const std::string group = for_check ? "" : "Repair";
+  auto option = [&](CLI::Option* added) {
+    added->group(group);
+    if (for_check) o.checks.refuse(added, "does nothing for check, which only detects; it is a parameter of repair");
+    return added;
+  };
+  if (!for_check)
+    cmd.add_option("--method", o.method, "Repair method: separate (contacts separate, pose kept close, smooth in time) or seed (the paper's, exactly)")
+        ->check(CLI::IsMember({"seed", "separate"}))
+        ->capture_default_str();
+  option(cmd.add_option("--step-size", p.step_size, "Gradient step size eta")->capture_default_str());
+  option(cmd.add_option("--steps", p.steps, "Gradient steps per colliding frame")->capture_default_str());
+  option(cmd.add_option("--tolerance", p.tolerance, "Meters: deepest remaining penetration that counts as repaired")
+             ->capture_default_str());
+  // method separate's own parameters: with --method seed they would be ignored, so they are refused
+  const auto seed_only = [&o] { return o.method == "seed"; };
+  for (CLI::Option* separate_only :
+       {option(cmd.add_option("--margin", p.margin, "Method separate: meters of clearance to aim for")->capture_default_str()),
+        option(cmd.add_option("--prior-weight", p.prior_weight, "Method separate: weight of staying close to the original pose")
+                   ->capture_default_str()),
+        option(cmd.add_option("--falloff-frames", p.falloff_frames, "Method separate: half-width of the temporal blending window")
+                   ->capture_default_str())})
+    if (!for_check) o.checks.refuse(separate_only, "is a parameter of method separate; it does nothing with --method seed", seed_only);
+  o.checks.greater_than("--step-size", p.step_size, 0.0f);
+  o.checks.within("--steps", p.steps, 0, 1000000);
+  o.checks.at_least("--tolerance", p.tolerance, 0.0f);
+  o.checks.at_least("--margin", p.margin, 0.0f);
+  o.checks.at_least("--prior-weight", p.prior_weight, 0.0f);
+  o.checks.within("--falloff-frames", p.falloff_frames, 0, 1000);
 }
 
 void check_output_path(const std::string& output) {
@@ -66,9 +88,33 @@ void check_output_path(const std::string& output) {
                                                       " does not exist");
 }
 
+void check_output_folder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::exists(folder, error) && !fs::is_directory(folder, error))
+    throw io::Error(io::ErrorKind::cannot_create, folder + ": is a file, not a folder for the output");
+  std::string trimmed = folder;
+  while (trimmed.size() > 1 && trimmed.back() == '/') trimmed.pop_back();  // "out/" names the folder "out"
+  const fs::path parent = fs::path(trimmed).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, error))
+    throw io::Error(io::ErrorKind::cannot_create, folder + ": cannot create the folder: folder " + parent.string() +
+                                                      " does not exist");
+}
+
+int usable_threads(int requested) {
+  // the cores this process may run on (its affinity mask), as TBB counts them
+  const int cores = std::max(1, tbb::info::default_concurrency());
+  if (requested <= 0) return cores;
+  if (requested > cores)
+    spdlog::warn("--threads {} is more than the {} cores this process can use; using {}", requested, cores, cores);
+  return std::min(requested, cores);
+}
+
 void apply_run_options(RunOptions& o) {
+  o.checks.run();
   if (!engine::parse_method(o.method, o.params.method)) throw CLI::ValidationError("--method", "unknown method " + o.method);
   spdlog::set_level(o.quiet ? spdlog::level::err : spdlog::level::from_str(o.log_level));
+  o.threads = usable_threads(o.threads);
 }
 
 }  // namespace declash::cli

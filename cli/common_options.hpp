@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "cli/flag_checks.hpp"
 #include "engine/params.hpp"
 
 namespace declash::cli {
@@ -16,16 +17,28 @@ struct RunOptions {
   std::int64_t shard_frames = 8192;
   bool quiet = false;
   std::string log_level = "info";
+  FlagChecks checks;          // bounds and refusals, run by apply_run_options
 };
 
 // Adds --threads, --batch-frames, --shard-frames, --quiet, --log-level.
 void add_logging_options(CLI::App& cmd, RunOptions& options);
-// Adds the engine parameters: --rho, --lambda, --exclude-depth, --step-size, --steps, --tolerance, ...
-void add_engine_options(CLI::App& cmd, RunOptions& options, bool with_method);
+// Adds the collision model's parameters, which check, repair and compare share: --rho, --lambda,
+// --exclude-depth, --exclude-rest-overlaps, --quat-tolerance, --renormalize.
+void add_model_options(CLI::App& cmd, engine::Params& params, FlagChecks& checks);
+// Adds the repair's parameters: --method, --step-size, --steps, --tolerance, --margin, --prior-weight,
+// --falloff-frames. With for_check they are hidden and refused when given (they would do nothing).
+void add_repair_options(CLI::App& cmd, RunOptions& options, bool for_check);
 // Throws io::Error(cannot_create) up front when `output` names a folder or lies in a missing folder,
 // rather than after the whole run.
 void check_output_path(const std::string& output);
-// Applies --log-level / --quiet to spdlog; validates --method. Throws CLI::ValidationError on bad values.
+// The same for an output folder: it may not exist yet (it is created), but its parent folder must, as for
+// every output file; a file of that name is refused.
+void check_output_folder(const std::string& folder);
+// Runs the flag checks, applies --log-level / --quiet to spdlog, validates --method and caps --threads
+// (see usable_threads). Throws CLI::ValidationError on bad values.
 void apply_run_options(RunOptions& options);
+// The threads a run really gets: 0 (all cores) and anything above the cores this process may use become
+// that number of cores, with one warning when a request was capped.
+int usable_threads(int requested);
 
 }  // namespace declash::cli

@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/crash_guard.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/unknown_command.hpp"
 #include "io/error.hpp"
 
 int main(int argc, char** argv) {
@@ -33,6 +34,10 @@ int main(int argc, char** argv) {
   add_repair_command(app);
   add_compare_command(app);
 
+  if (const auto message = unknown_command_message(app, argc, argv)) {
+    spdlog::error("{} (see --help)", *message);
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
     return kExitOk;
@@ -42,6 +47,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit status (check --exit-code), not an error
   } catch (const CLI::ParseError& e) {
     spdlog::error("{} (see --help)", e.what());
     return kExitUsage;

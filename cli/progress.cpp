@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace declash::cli {
 
@@ -26,40 +27,73 @@ std::string format_count(double value) {
   return text;
 }
 
+namespace {
+// a terminal redraw at most this often on updates, and at least this often from the ticker
+constexpr auto kRedrawEvery = std::chrono::milliseconds(100);
+constexpr auto kTickEvery = std::chrono::seconds(1);
+// without a terminal: a line at each 10 %, and after this long without one
+constexpr auto kLogAtLeastEvery = std::chrono::seconds(30);
+}  // namespace
+
 Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), terminal_(isatty(STDERR_FILENO) != 0) {}
+    : label_(std::move(label)), quiet_(quiet), terminal_(isatty(STDERR_FILENO) != 0) {
+  if (!quiet_) ticker_ = std::thread([this] { tick(); });
+}
+
+Progress::~Progress() { finish(); }
+
+void Progress::tick() {
+  std::unique_lock lock(mutex_);
+  while (!stop_) {
+    wake_.wait_for(lock, kTickEvery);
+    if (stop_ || total_ <= 0) continue;
+    const Clock::time_point now = Clock::now();
+    if (terminal_ ? now - last_draw_ >= kTickEvery : now - last_draw_ >= kLogAtLeastEvery) draw(now);
+  }
+}
 
 void Progress::update(std::int64_t done, std::int64_t total) {
   if (quiet_ || total <= 0) return;
+  const std::lock_guard lock(mutex_);
+  done_ = done;
+  total_ = total;
   const Clock::time_point now = Clock::now();
+  const int decile = static_cast<int>(10.0 * static_cast<double>(done) / static_cast<double>(total));
+  const bool crossed = decile != last_decile_;
+  last_decile_ = decile;
+  if (terminal_ ? (done == total || now - last_draw_ >= kRedrawEvery) : crossed) draw(now);
+}
+
+void Progress::draw(Clock::time_point now) {
+  last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double fraction = static_cast<double>(done) / static_cast<double>(total);
-  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
-  const double left = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+  const double fraction = static_cast<double>(done_) / static_cast<double>(total_);
+  const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0.0;
+  const std::string left = rate > 0 ? format_duration(static_cast<double>(total_ - done_) / rate) + " left" : "";
   if (terminal_) {
-    // redraw at most 10 times a second, and always at the end
-    if (done < total && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    last_draw_ = now;
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(kWidth, '.');
-    std::fprintf(stderr, "\r%s [%s] %3.0f%%  %s/%s frames  %s frames/s  %s left ", label_.c_str(), bar.c_str(),
-                 100.0 * fraction, format_count(static_cast<double>(done)).c_str(),
-                 format_count(static_cast<double>(total)).c_str(), format_count(rate).c_str(),
-                 format_duration(left).c_str());
+    std::fprintf(stderr, "\r%s [%s] %3.0f%%  %s/%s frames  %s frames/s  %s elapsed  %s ", label_.c_str(), bar.c_str(),
+                 100.0 * fraction, format_count(static_cast<double>(done_)).c_str(),
+                 format_count(static_cast<double>(total_)).c_str(), format_count(rate).c_str(),
+                 format_duration(elapsed).c_str(), left.c_str());
     std::fflush(stderr);
     drawn_ = true;
     return;
   }
-  const int decile = static_cast<int>(fraction * 10.0);
-  if (decile == last_decile_) return;
-  last_decile_ = decile;
-  spdlog::info("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} left)", label_, 100.0 * fraction, done, total,
-               format_count(rate), format_duration(left));
+  spdlog::info("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} elapsed{}{})", label_, 100.0 * fraction, done_, total_,
+               format_count(rate), format_duration(elapsed), left.empty() ? "" : ", ", left);
 }
 
 void Progress::finish() {
+  {
+    const std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
   if (drawn_) std::fprintf(stderr, "\n");
   drawn_ = false;
 }

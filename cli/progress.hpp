@@ -1,30 +1,45 @@
 #pragma once
-// Progress of a long run on stderr: a redrawn bar with frames/s and time left on a terminal, a log line
-// every 10 % otherwise, nothing when quiet.
+// Progress of a long run on stderr: a redrawn bar with frames/s and time left on a terminal (redrawn at
+// least once a second, even while a slow shard computes), a log line at every 10 % and at least every
+// 30 s otherwise, nothing when quiet.
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 
 namespace declash::cli {
 
 class Progress {
  public:
   Progress(std::string label, bool quiet);
-  // Frames done out of total; called from the pipeline's writer stage (one thread at a time).
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  // Frames done out of total; called from the pipeline's writer stage.
   void update(std::int64_t done, std::int64_t total);
-  // Ends the bar line (terminal) after the last update.
+  // Stops the ticker and ends the bar line (terminal) after the last update.
   void finish();
 
  private:
   using Clock = std::chrono::steady_clock;
+  void draw(Clock::time_point now);  // caller holds mutex_
+  void tick();                                          // the ticker thread's loop
   std::string label_;
   bool quiet_;
   bool terminal_;
   Clock::time_point start_ = Clock::now();
   Clock::time_point last_draw_{};
+  std::int64_t done_ = 0;
+  std::int64_t total_ = 0;
   int last_decile_ = -1;
   bool drawn_ = false;
+  bool stop_ = false;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::thread ticker_;
 };
 
 // "1h02m", "3m05s", "12s"

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "cli/number_text.hpp"
 #include "cli/progress.hpp"
 #include "io/error.hpp"
 
@@ -70,10 +71,26 @@ std::string json_string(const std::string& text) {
 }
 
 std::string json_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[40];
-  std::snprintf(text, sizeof text, "%.9g", value);
-  return text;
+  return std::isfinite(value) ? shortest_decimal(value) : "null";
+}
+// a float parameter as the shortest decimal that reads back to the same float (0.04, not 0.0399999991)
+std::string json_number(float value) {
+  return std::isfinite(value) ? shortest_decimal(value) : "null";
+}
+
+// A pair that collides in this share of the frames checked (or more) is named in a note: almost always
+// it overlaps in the rest pose or has coincident joints, not a motion problem.
+constexpr double kAlwaysCollidingShare = 0.95;
+constexpr std::int64_t kAlwaysCollidingMinFrames = 10;
+
+std::vector<std::size_t> always_colliding_pairs(const engine::RunSummary& s) {
+  std::vector<std::size_t> found;
+  const std::int64_t frames = s.total.frames - s.total.status_count[4];  // invalid frames are not checked
+  if (frames < kAlwaysCollidingMinFrames) return found;
+  for (std::size_t k = 0; k < s.pairs.size(); ++k)
+    if (static_cast<double>(s.pairs[k].frames_before) >= kAlwaysCollidingShare * static_cast<double>(frames))
+      found.push_back(k);
+  return found;
 }
 
 }  // namespace
@@ -94,7 +111,7 @@ std::string format_summary_table(const engine::RunSummary& s, const ReportContex
   out << "declash " << c.command << ": " << c.input;
   if (!c.output.empty()) out << " -> " << c.output;
   out << "\n";
-  row("frames checked", with_commas(t.frames) + " in " + std::to_string(s.clips.size()) + " clips");
+  row("frames checked", with_commas(t.frames) + " in " + count_noun(static_cast<long long>(s.clips.size()), "clip"));
   row("colliding before", count_share(t.colliding_before, t.frames));
   if (s.repaired) {
     row("method", engine::method_name(s.params.method));
@@ -128,7 +145,7 @@ std::string format_summary_table(const engine::RunSummary& s, const ReportContex
   row("time", timing);
   const std::vector<std::size_t> worst = worst_pairs(s);
   if (!worst.empty()) {
-    out << "  worst pairs (frames colliding " << (s.repaired ? "before -> after" : "") << "):\n";
+    out << "  worst pairs (frames colliding" << (s.repaired ? " before -> after" : "") << "):\n";
     for (const std::size_t k : worst) {
       const engine::PairSummary& p = s.pairs[k];
       std::snprintf(line, sizeof line, "    %-40s %12s", p.name.c_str(), with_commas(p.frames_before).c_str());
@@ -137,35 +154,52 @@ std::string format_summary_table(const engine::RunSummary& s, const ReportContex
       out << "\n";
     }
   }
+  const std::vector<std::size_t> always = always_colliding_pairs(s);
+  if (!always.empty()) {
+    out << "  note: " << count_noun(static_cast<long long>(always.size()), "pair") << " collide"
+        << (always.size() == 1 ? "s" : "") << " in (nearly) every frame checked:";
+    for (std::size_t i = 0; i < always.size() && i < kWorstPairs; ++i) out << (i ? ", " : " ") << s.pairs[always[i]].name;
+    if (always.size() > kWorstPairs) out << ", ...";
+    out << "\n        likely cause: the pair overlaps in the rest pose, or its joints coincide; ";
+    if (s.params.exclude_rest_overlaps)
+      out << "rest overlaps are already excluded,\n        so check the skeleton for coincident joints (or a smaller --rho)\n";
+    else
+      out << "--exclude-rest-overlaps\n        skips pairs that overlap in the rest pose\n";
+  }
   return out.str();
 }
 
 std::string format_json_summary(const engine::RunSummary& s, const ReportContext& c) {
   const engine::ClipSummary& t = s.total;
   const engine::Params& p = s.params;
+  const bool r = s.repaired;  // check's JSON carries only what a check computes
   std::ostringstream o;
   o << "{\n";
   o << "  \"command\": " << json_string(c.command) << ",\n";
   o << "  \"input\": " << json_string(c.input) << ",\n";
   o << "  \"output\": " << (c.output.empty() ? "null" : json_string(c.output)) << ",\n";
-  o << "  \"method\": " << (s.repaired ? json_string(engine::method_name(p.method)) : "null") << ",\n";
+  if (r) o << "  \"method\": " << json_string(engine::method_name(p.method)) << ",\n";
   o << "  \"frames\": " << t.frames << ",\n";
   o << "  \"clips\": " << s.clips.size() << ",\n";
   o << "  \"colliding_frames_before\": " << t.colliding_before << ",\n";
-  o << "  \"colliding_frames_after\": " << t.colliding_after << ",\n";
+  if (r) o << "  \"colliding_frames_after\": " << t.colliding_after << ",\n";
   o << "  \"clean_frames\": " << t.status_count[0] << ",\n";
-  o << "  \"repaired_frames\": " << t.status_count[1] << ",\n";
-  o << "  \"reduced_frames\": " << t.status_count[2] << ",\n";
-  o << "  \"unchanged_frames\": " << t.status_count[3] << ",\n";
+  if (r) {
+    o << "  \"repaired_frames\": " << t.status_count[1] << ",\n";
+    o << "  \"reduced_frames\": " << t.status_count[2] << ",\n";
+    o << "  \"unchanged_frames\": " << t.status_count[3] << ",\n";
+  }
   o << "  \"invalid_frames\": " << t.status_count[4] << ",\n";
-  o << "  \"smoothed_frames\": " << t.status_count[5] << ",\n";
-  o << "  \"colliding_within_0p1mm\": " << t.after_within_0p1mm << ",\n";
-  o << "  \"colliding_within_1mm\": " << t.after_within_1mm << ",\n";
-  o << "  \"colliding_at_zero_energy\": " << t.after_zero_energy << ",\n";
+  if (r) {
+    o << "  \"smoothed_frames\": " << t.status_count[5] << ",\n";
+    o << "  \"colliding_within_0p1mm\": " << t.after_within_0p1mm << ",\n";
+    o << "  \"colliding_within_1mm\": " << t.after_within_1mm << ",\n";
+    o << "  \"colliding_at_zero_energy\": " << t.after_zero_energy << ",\n";
+  }
   o << "  \"energy_before\": " << json_number(t.energy_before) << ",\n";
-  o << "  \"energy_after\": " << json_number(t.energy_after) << ",\n";
+  if (r) o << "  \"energy_after\": " << json_number(t.energy_after) << ",\n";
   o << "  \"max_penetration_before\": " << json_number(t.max_penetration_before) << ",\n";
-  o << "  \"max_penetration_after\": " << json_number(t.max_penetration_after) << ",\n";
+  if (r) o << "  \"max_penetration_after\": " << json_number(t.max_penetration_after) << ",\n";
   o << "  \"broadphase_tested_pair_frames\": " << s.broadphase.tested << ",\n";
   o << "  \"broadphase_culled_pair_frames\": " << s.broadphase.culled << ",\n";
   o << "  \"seconds\": " << json_number(s.seconds) << ",\n";
@@ -174,20 +208,32 @@ std::string format_json_summary(const engine::RunSummary& s, const ReportContext
   char checksum[20];
   std::snprintf(checksum, sizeof checksum, "%016" PRIx64, s.input_checksum);
   o << "  \"input_checksum\": \"" << checksum << "\",\n";
+  // the collision model (every command), then the repair's own parameters
   o << "  \"parameters\": {\"rho\": " << json_number(p.rho) << ", \"lambda\": " << json_number(p.lambda)
-    << ", \"exclude_depth\": " << p.exclude_depth << ", \"step_size\": " << json_number(p.step_size)
-    << ", \"steps\": " << p.steps << ", \"tolerance\": " << json_number(p.tolerance)
+    << ", \"exclude_depth\": " << p.exclude_depth
     << ", \"exclude_rest_overlaps\": " << (p.exclude_rest_overlaps ? "true" : "false")
     << ", \"quat_norm_tolerance\": " << json_number(p.quat_norm_tolerance)
-    << ", \"renormalize\": " << (p.renormalize ? "true" : "false") << ", \"margin\": " << json_number(p.margin)
-    << ", \"prior_weight\": " << json_number(p.prior_weight) << ", \"falloff_frames\": " << p.falloff_frames << "},\n";
+    << ", \"renormalize\": " << (p.renormalize ? "true" : "false");
+  if (r) {
+    o << ", \"step_size\": " << json_number(p.step_size) << ", \"steps\": " << p.steps
+      << ", \"tolerance\": " << json_number(p.tolerance);
+    if (p.method == engine::Method::separate)
+      o << ", \"margin\": " << json_number(p.margin) << ", \"prior_weight\": " << json_number(p.prior_weight)
+        << ", \"falloff_frames\": " << p.falloff_frames;
+  }
+  o << "},\n";
   o << "  \"worst_pairs\": [";
   const std::vector<std::size_t> worst = worst_pairs(s);
   for (std::size_t i = 0; i < worst.size(); ++i) {
     const engine::PairSummary& pair = s.pairs[worst[i]];
-    o << (i ? ", " : "") << "{\"name\": " << json_string(pair.name) << ", \"frames_before\": " << pair.frames_before
-      << ", \"frames_after\": " << pair.frames_after << "}";
+    o << (i ? ", " : "") << "{\"name\": " << json_string(pair.name) << ", \"frames_before\": " << pair.frames_before;
+    if (r) o << ", \"frames_after\": " << pair.frames_after;
+    o << "}";
   }
+  o << "],\n";
+  o << "  \"always_colliding_pairs\": [";
+  const std::vector<std::size_t> always = always_colliding_pairs(s);
+  for (std::size_t i = 0; i < always.size(); ++i) o << (i ? ", " : "") << json_string(s.pairs[always[i]].name);
   o << "],\n";
   o << "  \"rest_excluded_pairs\": [";
   for (std::size_t i = 0; i < s.rest_excluded_pairs.size(); ++i) o << (i ? ", " : "") << json_string(s.rest_excluded_pairs[i]);

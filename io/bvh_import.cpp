@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <map>
 #include <system_error>
 
@@ -127,40 +128,85 @@ std::vector<BvhSource> collect_bvh_sources(const std::vector<fs::path>& inputs) 
   return out;
 }
 
+namespace {
+
+// Clips of one topology gathered into one dataset, in the order they are added.
+class DatasetBuilder {
+ public:
+  void add(BvhClip& clip, const std::string& clip_name) {
+    engine::MotionHeader& header = data_.header;
+    if (header.clips.empty()) header.skeleton = clip.skeleton;
+    offsets_differ_ = offsets_differ_ || clip.skeleton.joint_offset != header.skeleton.joint_offset;
+    offsets_.insert(offsets_.end(), clip.skeleton.joint_offset.begin(), clip.skeleton.joint_offset.end());
+    header.clips.push_back({clip_name, header.num_frames, clip.num_frames, clip.fps});
+    header.num_frames += clip.num_frames;
+    auto& frames = data_.frames;
+    frames.local_rotation.insert(frames.local_rotation.end(), clip.local_rotation.begin(), clip.local_rotation.end());
+    frames.root_translation.insert(frames.root_translation.end(), clip.root_translation.begin(), clip.root_translation.end());
+  }
+  bool empty() const { return data_.header.clips.empty(); }
+  const engine::SkeletonSpec& skeleton() const { return data_.header.skeleton; }
+  engine::MotionData finish() {
+    if (offsets_differ_) data_.header.clip_joint_offset = std::move(offsets_);
+    data_.frames.begin = 0;
+    data_.frames.count = data_.header.num_frames;
+    return std::move(data_);
+  }
+
+ private:
+  engine::MotionData data_;
+  std::vector<float> offsets_;  // [K][J][3], kept only if some clip differs from the first
+  bool offsets_differ_ = false;
+};
+
+void note_height(const BvhClip& clip, BvhImportFacts* facts) {
+  if (facts == nullptr) return;
+  if (clip.height < facts->min_height) {
+    facts->min_height = clip.height;
+    facts->min_height_file = clip.source;
+  }
+  if (clip.height > facts->max_height) {
+    facts->max_height = clip.height;
+    facts->max_height_file = clip.source;
+  }
+}
+
+// the clip without its frames, kept for the warnings
+BvhClip facts_only(BvhClip&& clip) {
+  clip.local_rotation = {};
+  clip.root_translation = {};
+  return std::move(clip);
+}
+
+}  // namespace
+
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                              std::vector<std::string>* warnings) {
+                              std::vector<std::string>* warnings, BvhImportFacts* facts) {
   if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
-  engine::MotionData data;
-  engine::MotionHeader& header = data.header;
-  std::vector<float> offsets;            // [K][J][3], kept only if some clip differs from the first
-  bool offsets_differ = false;
+  DatasetBuilder builder;
   std::vector<std::string> mismatches;   // files whose topology differs from the first
   std::vector<BvhClip> infos;            // per-clip facts for the warnings, without their frames
+  const bool skip = facts != nullptr && facts->skip_mismatched;
 
   for (const BvhSource& source : sources) {
     BvhClip clip = read_bvh(source.file, unit, nullptr);
-    if (infos.empty()) {
-      header.skeleton = clip.skeleton;
-    } else if (const std::string diff = topology_difference(header.skeleton, clip.skeleton); !diff.empty()) {
-      // keep reading, so the error lists every file that differs, not only the first
-      mismatches.push_back(source.file.string() + " (" + diff + ")");
+    if (!builder.empty()) {
+      if (const std::string diff = topology_difference(builder.skeleton(), clip.skeleton); !diff.empty()) {
+        // keep reading, so the error lists every file that differs, not only the first
+        mismatches.push_back(source.file.string() + " (" + diff + ")");
+        continue;
+      }
     }
-    if (mismatches.empty()) {
-      offsets_differ = offsets_differ || clip.skeleton.joint_offset != header.skeleton.joint_offset;
-      offsets.insert(offsets.end(), clip.skeleton.joint_offset.begin(), clip.skeleton.joint_offset.end());
-      header.clips.push_back({source.clip_name, header.num_frames, clip.num_frames, clip.fps});
-      header.num_frames += clip.num_frames;
-      auto& frames = data.frames;
-      frames.local_rotation.insert(frames.local_rotation.end(), clip.local_rotation.begin(), clip.local_rotation.end());
-      frames.root_translation.insert(frames.root_translation.end(), clip.root_translation.begin(),
-                                     clip.root_translation.end());
+    if (mismatches.empty() || skip) {
+      builder.add(clip, source.clip_name);
+      note_height(clip, facts);
     }
-    clip.local_rotation = {};
-    clip.root_translation = {};
-    infos.push_back(std::move(clip));
+    infos.push_back(facts_only(std::move(clip)));
   }
 
-  if (!mismatches.empty()) {
+  if (!mismatches.empty() && skip) {
+    facts->skipped = mismatches;
+  } else if (!mismatches.empty()) {
     std::string list;
     constexpr std::size_t kListed = 20;
     for (std::size_t k = 0; k < std::min(kListed, mismatches.size()); ++k) list += "\n  " + mismatches[k];
@@ -168,19 +214,59 @@ engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const Lengt
     throw Error(ErrorKind::bad_data, std::to_string(mismatches.size()) + " of " + std::to_string(sources.size()) +
                                          " BVH files differ in topology (joint names and parents) from " +
                                          sources.front().file.string() + " (" +
-                                         std::to_string(header.skeleton.joint_parent.size()) +
-                                         " joints); one dataset holds one topology:" + list);
+                                         std::to_string(builder.skeleton().joint_parent.size()) +
+                                         " joints); one dataset holds one topology: import with -o FOLDER/ for "
+                                         "one dataset per topology, or --skip-mismatched to leave them out:" + list);
   }
-  if (offsets_differ) header.clip_joint_offset = std::move(offsets);
-  data.frames.begin = 0;
-  data.frames.count = header.num_frames;
   if (warnings != nullptr) summarise_warnings(infos, unit, *warnings);
-  return data;
+  return builder.finish();
+}
+
+std::string topology_name(const engine::SkeletonSpec& skeleton) {
+  // FNV-1a over names and parents: the same topology always gets the same name
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  auto add = [&](const void* bytes, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) hash = (hash ^ static_cast<const unsigned char*>(bytes)[i]) * 0x100000001b3ULL;
+  };
+  for (std::size_t j = 0; j < skeleton.joint_name.size(); ++j) {
+    add(skeleton.joint_name[j].data(), skeleton.joint_name[j].size() + 1);
+    add(&skeleton.joint_parent[j], sizeof(std::int32_t));
+  }
+  std::string root = skeleton.joint_name.empty() ? "empty" : skeleton.joint_name[0];
+  for (char& c : root)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, "%08llx", static_cast<unsigned long long>(hash & 0xffffffffULL));
+  return root + "-" + std::to_string(skeleton.joint_name.size()) + "joints-" + suffix;
+}
+
+std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSource>& sources, const LengthUnit& unit,
+                                                       std::vector<std::string>* warnings, BvhImportFacts* facts) {
+  if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
+  std::vector<DatasetBuilder> builders;
+  std::vector<BvhTopologyDataset> out;
+  std::vector<BvhClip> infos;
+  for (const BvhSource& source : sources) {
+    BvhClip clip = read_bvh(source.file, unit, nullptr);
+    std::size_t k = 0;
+    while (k < builders.size() && !topology_difference(builders[k].skeleton(), clip.skeleton).empty()) ++k;
+    if (k == builders.size()) {
+      builders.emplace_back();
+      out.push_back({topology_name(clip.skeleton), {}, {}});
+    }
+    builders[k].add(clip, source.clip_name);
+    out[k].files.push_back(source.file.string());
+    note_height(clip, facts);
+    infos.push_back(facts_only(std::move(clip)));
+  }
+  for (std::size_t k = 0; k < builders.size(); ++k) out[k].data = builders[k].finish();
+  if (warnings != nullptr) summarise_warnings(infos, unit, *warnings);
+  return out;
 }
 
 engine::MotionData import_bvh_paths(const std::vector<fs::path>& inputs, const LengthUnit& unit,
-                                    std::vector<std::string>* warnings) {
-  return import_bvh(collect_bvh_sources(inputs), unit, warnings);
+                                    std::vector<std::string>* warnings, BvhImportFacts* facts) {
+  return import_bvh(collect_bvh_sources(inputs), unit, warnings, facts);
 }
 
 }  // namespace declash::io

@@ -27,14 +27,37 @@ std::string bvh_clip_name(const std::filesystem::path& relative);
 // without BVH files, and io::Error(bad_data) when two files would get the same clip name.
 std::vector<BvhSource> collect_bvh_sources(const std::vector<std::filesystem::path>& inputs);
 
+// What an import saw beyond the data: the body heights (largest extent of a clip's first frame, meters)
+// and, with skip_mismatched, the files left out.
+struct BvhImportFacts {
+  bool skip_mismatched = false;       // in: skip files whose topology differs from the first, not throw
+  double min_height = 1e300, max_height = 0.0;
+  std::string min_height_file, max_height_file;
+  std::vector<std::string> skipped;   // out: "file (how it differs)"
+};
+
 // Reads every source into one dataset, in order; clip k holds source k's frames. Throws io::Error
 // naming the file and line for malformed files, and listing the files whose topology differs from the
-// first. Warnings (promoted roots, implausible heights) are summarised over files into *warnings.
+// first (unless facts->skip_mismatched, which skips and lists them). Warnings (promoted roots,
+// implausible heights) are summarised over files into *warnings.
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                              std::vector<std::string>* warnings = nullptr);
+                              std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr);
 
 // collect_bvh_sources, then import_bvh.
 engine::MotionData import_bvh_paths(const std::vector<std::filesystem::path>& inputs, const LengthUnit& unit,
-                                    std::vector<std::string>* warnings = nullptr);
+                                    std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr);
+
+// One dataset per topology: its name (root joint, joint count, hash of names and parents, e.g.
+// "Hips-31joints-1a2b3c4d", the same for the same topology), its data and the files in it.
+struct BvhTopologyDataset {
+  std::string name;
+  engine::MotionData data;
+  std::vector<std::string> files;
+};
+std::string topology_name(const engine::SkeletonSpec& skeleton);
+// Every source into the dataset of its topology, topologies in order of first appearance.
+std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSource>& sources, const LengthUnit& unit,
+                                                       std::vector<std::string>* warnings = nullptr,
+                                                       BvhImportFacts* facts = nullptr);
 
 }  // namespace declash::io

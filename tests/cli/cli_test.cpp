@@ -124,7 +124,7 @@ TEST_F(Cli, JsonSummaryHasTheHeadlineNumbers) {
   const std::string json = read_whole_file(path("j.json"));
   for (const char* key : {"\"frames\": 3000", "\"clips\": 7", "\"colliding_frames_before\"", "\"colliding_frames_after\"",
                           "\"repaired_frames\"", "\"energy_before\"", "\"energy_after\"", "\"seconds\"",
-                          "\"frames_per_second\"", "\"threads\"", "\"method\": \"separate\"", "\"rho\": 0.0399999991",
+                          "\"frames_per_second\"", "\"threads\"", "\"method\": \"separate\"", "\"rho\": 0.04",
                           "\"steps\": 120", "\"step_size\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
 }
