@@ -69,6 +69,8 @@ void run(CheckRepairOptions& o, bool repair) {
   pipeline.batch_frames = o.run.batch_frames;
   pipeline.shard_frames = o.run.shard_frames;
   pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
+  pipeline.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
+  progress.update(0, reader.header().num_frames);  // the total, so that computed frames show before a shard is written
 
   const auto start = std::chrono::steady_clock::now();
   engine::RunSummary summary = [&] {

@@ -43,17 +43,21 @@ io::LengthUnit unit_or_usage_error(const std::string& text) {
   return *unit;
 }
 
+std::string meters(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f m", value);
+  return text;
+}
+
 // A body this tall after unit conversion means a wrong --unit (DESIGN: meters); refused unless --force.
 constexpr double kMinBodyHeight = 0.3, kMaxBodyHeight = 3.0;
 
 void refuse_implausible_heights(const io::BvhImportFacts& facts, const ImportOptions& o) {
   std::string problem;
   if (facts.max_height > kMaxBodyHeight)
-    problem = facts.max_height_file + " is " + shortest_decimal(facts.max_height) + " m tall (more than " +
-              shortest_decimal(kMaxBodyHeight) + " m)";
+    problem = facts.max_height_file + " is " + meters(facts.max_height) + " tall (more than " + meters(kMaxBodyHeight) + ")";
   else if (facts.min_height < kMinBodyHeight)
-    problem = facts.min_height_file + " is " + shortest_decimal(facts.min_height) + " m tall (less than " +
-              shortest_decimal(kMinBodyHeight) + " m)";
+    problem = facts.min_height_file + " is " + meters(facts.min_height) + " tall (less than " + meters(kMinBodyHeight) + ")";
   if (problem.empty()) return;
   if (o.force) {
     spdlog::warn("--unit {}: {}; importing anyway (--force)", o.unit, problem);

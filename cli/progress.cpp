@@ -57,33 +57,45 @@ void Progress::update(std::int64_t done, std::int64_t total) {
   const std::lock_guard lock(mutex_);
   done_ = done;
   total_ = total;
-  const Clock::time_point now = Clock::now();
-  const int decile = static_cast<int>(10.0 * static_cast<double>(done) / static_cast<double>(total));
-  const bool crossed = decile != last_decile_;
-  last_decile_ = decile;
-  if (terminal_ ? (done == total || now - last_draw_ >= kRedrawEvery) : crossed) draw(now);
+  advance(Clock::now());
+}
+
+void Progress::computed(std::int64_t frames) {
+  if (quiet_) return;
+  const std::lock_guard lock(mutex_);
+  computed_ += frames;
+  if (total_ > 0) advance(Clock::now());
+}
+
+void Progress::advance(Clock::time_point now) {
+  const std::int64_t at = std::min(shown(), total_);
+  const int decile = static_cast<int>(10.0 * static_cast<double>(at) / static_cast<double>(total_));
+  const bool crossed = decile > last_decile_;
+  if (crossed) last_decile_ = decile;
+  if (terminal_ ? (done_ == total_ || now - last_draw_ >= kRedrawEvery) : crossed) draw(now);
 }
 
 void Progress::draw(Clock::time_point now) {
   last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double fraction = static_cast<double>(done_) / static_cast<double>(total_);
-  const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0.0;
-  const std::string left = rate > 0 ? format_duration(static_cast<double>(total_ - done_) / rate) + " left" : "";
+  const std::int64_t done = std::min(shown(), total_);
+  const double fraction = static_cast<double>(done) / static_cast<double>(total_);
+  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const std::string left = rate > 0 ? format_duration(static_cast<double>(total_ - done) / rate) + " left" : "";
   if (terminal_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(kWidth, '.');
     std::fprintf(stderr, "\r%s [%s] %3.0f%%  %s/%s frames  %s frames/s  %s elapsed  %s ", label_.c_str(), bar.c_str(),
-                 100.0 * fraction, format_count(static_cast<double>(done_)).c_str(),
+                 100.0 * fraction, format_count(static_cast<double>(done)).c_str(),
                  format_count(static_cast<double>(total_)).c_str(), format_count(rate).c_str(),
                  format_duration(elapsed).c_str(), left.c_str());
     std::fflush(stderr);
     drawn_ = true;
     return;
   }
-  spdlog::info("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} elapsed{}{})", label_, 100.0 * fraction, done_, total_,
+  spdlog::info("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} elapsed{}{})", label_, 100.0 * fraction, done, total_,
                format_count(rate), format_duration(elapsed), left.empty() ? "" : ", ", left);
 }
 

@@ -3,6 +3,7 @@
 // least once a second, even while a slow shard computes), a log line at every 10 % and at least every
 // 30 s otherwise, nothing when quiet.
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -20,12 +21,16 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
   // Frames done out of total; called from the pipeline's writer stage.
   void update(std::int64_t done, std::int64_t total);
+  // Frames just computed (not yet written), from any worker thread: moves the bar inside a long shard.
+  void computed(std::int64_t frames);
   // Stops the ticker and ends the bar line (terminal) after the last update.
   void finish();
 
  private:
   using Clock = std::chrono::steady_clock;
   void draw(Clock::time_point now);  // caller holds mutex_
+  void advance(Clock::time_point now);  // draws or logs when due; caller holds mutex_
+  std::int64_t shown() const { return std::max(done_, computed_); }
   void tick();                                          // the ticker thread's loop
   std::string label_;
   bool quiet_;
@@ -34,7 +39,8 @@ class Progress {
   Clock::time_point last_draw_{};
   std::int64_t done_ = 0;
   std::int64_t total_ = 0;
-  int last_decile_ = -1;
+  std::int64_t computed_ = 0;
+  int last_decile_ = 0;  // no line for 0 %
   bool drawn_ = false;
   bool stop_ = false;
   std::mutex mutex_;

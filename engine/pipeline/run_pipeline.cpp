@@ -18,6 +18,9 @@
 namespace declash::engine {
 namespace {
 
+// frames between two frames_computed reports, in batches
+constexpr std::size_t kBatchesPerReport = 4;
+
 // One shard in flight: its frames (with temporal context on both sides), their stats and the pair counts
 // of its core frames. A fixed pool of these is allocated up front and recycled.
 struct ShardSlot {
@@ -85,10 +88,17 @@ class ShardRunner {
                                  static_cast<std::size_t>(n) * per_frame);
       std::span<FrameStats> stats(slot.stats.data() + offset, static_cast<std::size_t>(n));
       const Skeleton& skel = skeleton_of(clip);
-      if (!options_.repair) {
-        engine.check(skel, rotations, stats, slot.hits_before);
-      } else if (context_ == 0) {
-        engine.repair(skel, rotations, stats, slot.hits_before, slot.hits_after);
+      if (!options_.repair || context_ == 0) {
+        // every frame is computed on its own here, so a segment runs in pieces and progress is reported
+        // while a long shard computes (a seed repair with many steps); results do not depend on the pieces
+        const std::size_t piece = static_cast<std::size_t>(std::max(1, options_.batch_frames)) * kBatchesPerReport;
+        for (std::size_t done = 0; done < stats.size(); done += piece) {
+          const std::size_t count = std::min(piece, stats.size() - done);
+          const auto part = rotations.subspan(done * per_frame, count * per_frame);
+          if (!options_.repair) engine.check(skel, part, stats.subspan(done, count), slot.hits_before);
+          else engine.repair(skel, part, stats.subspan(done, count), slot.hits_before, slot.hits_after);
+          if (options_.frames_computed) options_.frames_computed(static_cast<std::int64_t>(count));
+        }
       } else {
         // with context, pair hits must count core frames only: count them with check() on the core part
         repair_with_context(engine, skel, slot, first, n, rotations, stats);

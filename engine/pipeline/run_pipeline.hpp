@@ -23,6 +23,9 @@ struct PipelineOptions {
   int tokens_per_thread = 4;        // shards in flight per worker thread
   // called from the writer stage after each shard with (frames done, frames total)
   std::function<void(std::int64_t, std::int64_t)> progress;
+  // called from the worker threads, concurrently and in any order, with the number of frames just computed
+  // (detection and context-free repair only; every few batches), so progress can move inside a long shard
+  std::function<void(std::int64_t)> frames_computed;
 };
 
 // Runs the whole dataset from source to sink and returns what it found; sink.finish() has been called

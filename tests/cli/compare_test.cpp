@@ -3,28 +3,17 @@
 
 #include <string>
 
-#include "tests/support/process.hpp"
+#include "tests/support/declash_run.hpp"
 
 namespace declash {
 namespace {
 
+using test::json_field;
 using test::ProcessResult;
 using test::read_whole_file;
-using test::run_process;
 using test::TempDir;
 
-ProcessResult run(std::vector<std::string> args) {
-  args.insert(args.begin(), DECLASH_EXE);
-  return run_process(args, {"SOURCE_DATE_EPOCH=1700000000"});
-}
-
-// the integer or number after "key": in a flat JSON text
-double json_field(const std::string& text, const std::string& key) {
-  const std::size_t at = text.find("\"" + key + "\":");
-  EXPECT_NE(at, std::string::npos) << key;
-  if (at == std::string::npos) return -1.0;
-  return std::stod(text.substr(at + key.size() + 3));
-}
+ProcessResult run(std::vector<std::string> args) { return test::run_declash_binary(std::move(args)); }
 
 class Compare : public ::testing::Test {
  protected:

@@ -8,27 +8,17 @@
 #include <fstream>
 #include <regex>
 
-#include "tests/support/process.hpp"
+#include "tests/support/declash_run.hpp"
 
 namespace declash {
 namespace {
 
+using test::json_field;
 using test::ProcessResult;
 using test::read_whole_file;
-using test::run_process;
 using test::TempDir;
 
-ProcessResult declash(std::vector<std::string> args) {
-  args.insert(args.begin(), DECLASH_EXE);
-  return run_process(args, {"SOURCE_DATE_EPOCH=1700000000"});
-}
-
-// the number after "key": in a flat JSON text (NaN when absent)
-double json_number(const std::string& json, const std::string& key) {
-  const std::size_t at = json.find("\"" + key + "\": ");
-  if (at == std::string::npos) return std::nan("");
-  return std::stod(json.substr(at + key.size() + 4));
-}
+ProcessResult declash(std::vector<std::string> args) { return test::run_declash_binary(std::move(args)); }
 
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -104,13 +94,13 @@ TEST_F(Messages, FlagsThatDoNothingAreRefusedSayingWhy) {
 TEST_F(Messages, ThreadsAboveTheCoresAreCappedWithOneWarningAndReported) {
   const ProcessResult all = declash({"check", file("in.h5"), "--threads", "0", "--json", file("t0.json")});
   ASSERT_EQ(all.exit_code, 0) << all.err;
-  const double cores = json_number(read_whole_file(file("t0.json")), "threads");
+  const double cores = json_field(read_whole_file(file("t0.json")), "threads");
   ASSERT_GE(cores, 1.0);
   const ProcessResult many = declash({"check", file("in.h5"), "--threads", "999", "--json", file("t999.json")});
   ASSERT_EQ(many.exit_code, 0) << many.err;
   EXPECT_EQ(count_of(many.err, "--threads 999 is more than the"), 1u) << many.err;
   EXPECT_EQ(many.err.find("TBB"), std::string::npos) << many.err;
-  EXPECT_EQ(json_number(read_whole_file(file("t999.json")), "threads"), cores);
+  EXPECT_EQ(json_field(read_whole_file(file("t999.json")), "threads"), cores);
   const std::string threads_row = std::to_string(static_cast<int>(cores)) + (cores == 1 ? " thread" : " threads");
   EXPECT_NE(many.out.find(threads_row), std::string::npos) << many.out;
   EXPECT_NE(declash({"check", "--help"}).out.find("0 (the default) uses all cores"), std::string::npos);
@@ -124,7 +114,7 @@ TEST_F(Messages, CheckExitCodeIsOneWhenAnyFrameCollides) {
   EXPECT_EQ(declash({"check", file("absent.h5"), "--exit-code", "-q"}).exit_code, 66) << "errors keep their codes";
   ASSERT_EQ(declash({"generate", "-o", file("clean.h5"), "--frames", "64", "--clips", "1", "--colliding", "0", "-q"}).exit_code, 0);
   const ProcessResult clean = declash({"check", file("clean.h5"), "--exit-code", "--json", file("clean.json"), "-q"});
-  EXPECT_EQ(clean.exit_code, json_number(read_whole_file(file("clean.json")), "colliding_frames_before") > 0 ? 1 : 0);
+  EXPECT_EQ(clean.exit_code, json_field(read_whole_file(file("clean.json")), "colliding_frames_before") > 0 ? 1 : 0);
 }
 
 TEST_F(Messages, CheckJsonCarriesOnlyWhatACheckComputes) {
@@ -177,7 +167,7 @@ TEST_F(Messages, CompareJudgesARepairWithTheModelItRecorded) {
   EXPECT_NE(cmp.find("\"rho\": 0.06,"), std::string::npos) << cmp;
   EXPECT_NE(r.out.find("collision model: rho 0.06"), std::string::npos) << r.out;
   for (const char* key : {"colliding_frames_before", "colliding_frames_after", "colliding_within_0p1mm"})
-    EXPECT_EQ(json_number(cmp, key), json_number(rep, key)) << key;
+    EXPECT_EQ(json_field(cmp, key), json_field(rep, key)) << key;
   // a flag given overrides the recorded model, with a warning
   const ProcessResult other = declash({"compare", file("in.h5"), file("rep.h5"), "--rho", "0.04"});
   ASSERT_EQ(other.exit_code, 0) << other.err;
@@ -198,8 +188,8 @@ TEST_F(Messages, CompareInSwappedOrderWarnsAndComparesTheRightWayRound) {
   EXPECT_NE(r.err.find("swapped order"), std::string::npos) << r.err;
   const std::string swapped = read_whole_file(file("swapped.json"));
   const std::string rep = read_whole_file(file("rep.json"));
-  EXPECT_EQ(json_number(swapped, "colliding_frames_before"), json_number(rep, "colliding_frames_before"));
-  EXPECT_EQ(json_number(swapped, "colliding_frames_after"), json_number(rep, "colliding_frames_after"));
+  EXPECT_EQ(json_field(swapped, "colliding_frames_before"), json_field(rep, "colliding_frames_before"));
+  EXPECT_EQ(json_field(swapped, "colliding_frames_after"), json_field(rep, "colliding_frames_after"));
 }
 
 TEST_F(Messages, ExportOfManyClipsToOneBvhFileIsRefused) {
@@ -241,7 +231,7 @@ TEST_F(Messages, InfoOnARepairedFileShowsProvenanceAndStatistics) {
                            "colliding before", "repaired"})
     EXPECT_NE(r.out.find(text), std::string::npos) << text << " missing in\n" << r.out;
   const std::string json = read_whole_file(file("rep.json"));
-  const std::string before = std::to_string(static_cast<long long>(json_number(json, "colliding_frames_before")));
+  const std::string before = std::to_string(static_cast<long long>(json_field(json, "colliding_frames_before")));
   EXPECT_NE(r.out.find("colliding before " + before + " ("), std::string::npos) << r.out;
 }
 
@@ -312,7 +302,7 @@ TEST_F(Import, ClearlyWrongUnitIsRefusedUnlessForced) {
   EXPECT_FALSE(std::filesystem::exists(file("huge.h5")));
   const ProcessResult tiny = declash({"import", "bvh", file("corpus/smpl24"), "-o", file("tiny.h5"), "--unit", "mm"});
   EXPECT_EQ(tiny.exit_code, 64);
-  EXPECT_NE(tiny.err.find("less than 0.3 m"), std::string::npos) << tiny.err;
+  EXPECT_NE(tiny.err.find("less than 0.30 m"), std::string::npos) << tiny.err;
   const ProcessResult forced = declash({"import", "bvh", file("corpus/smpl24"), "-o", file("huge.h5"), "--unit", "m", "--force"});
   EXPECT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_NE(forced.err.find("importing anyway (--force)"), std::string::npos) << forced.err;
@@ -358,6 +348,18 @@ TEST_F(Import, FolderOutputWritesOneDatasetPerTopology) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const std::string robot_name = std::filesystem::directory_iterator(file("robot_only"))->path().filename().string();
   EXPECT_TRUE(std::filesystem::exists(file("by_topology/" + robot_name))) << robot_name;
+}
+
+TEST_F(Messages, ProgressMovesInsideOneLongShard) {
+  // one shard holds all 600 frames, so the writer reports once; a slow seed repair in batches of 16
+  // reports the frames it computed every 64 frames, and the log still passes every 10 %
+  const ProcessResult r = declash({"repair", file("in.h5"), "-o", file("slow.h5"), "--method", "seed", "--steps", "3000",
+                                   "--batch-frames", "16", "--shard-frames", "100000"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t lines = count_of(r.err, "declash: info: repair: ");
+  EXPECT_GE(lines, 9u) << r.err;
+  EXPECT_LE(lines, 10u) << r.err;
+  EXPECT_NE(r.err.find("repair: 100% (600 of 600 frames"), std::string::npos) << r.err;
 }
 
 }  // namespace
