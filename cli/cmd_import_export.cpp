@@ -63,9 +63,10 @@ void refuse_implausible_heights(const io::BvhImportFacts& facts, const ImportOpt
     spdlog::warn("--unit {}: {}; importing anyway (--force)", o.unit, problem);
     return;
   }
-  throw CLI::ValidationError("--unit " + o.unit + " looks wrong: after conversion " + problem +
-                             "; give the files' unit (cm, m, mm, in or meters per unit, CMU: 0.056), or --force to "
-                             "import anyway");
+  // exit 65: the data do not fit the unit given (a 2000-joint chain is as refused as a wrong --unit)
+  throw io::Error(io::ErrorKind::bad_data, "--unit " + o.unit + " looks wrong: after conversion " + problem +
+                                               "; give the files' unit (cm, m, mm, in or meters per unit, CMU: 0.056), "
+                                               "or --force to import anyway");
 }
 
 void write_dataset(const engine::MotionData& data, const std::string& output, const ImportOptions& o) {
