@@ -29,6 +29,7 @@ struct CheckRepairOptions {
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
   bool force = false;
+  bool exit_code = false;  // check: exit 1 when any frame collides
 };
 
 // Detection without --frames-out writes nothing.
@@ -68,6 +69,8 @@ void run(CheckRepairOptions& o, bool repair) {
   pipeline.batch_frames = o.run.batch_frames;
   pipeline.shard_frames = o.run.shard_frames;
   pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
+  pipeline.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
+  progress.update(0, reader.header().num_frames);  // the total, so that computed frames show before a shard is written
 
   const auto start = std::chrono::steady_clock::now();
   engine::RunSummary summary = [&] {
@@ -85,13 +88,19 @@ void run(CheckRepairOptions& o, bool repair) {
   if (!o.json.empty()) write_json_output(o.json, format_json_summary(summary, context));
   // with `--json -` standard output carries the JSON alone, so the table goes to stderr
   if (!o.run.quiet) std::fputs(format_summary_table(summary, context).c_str(), is_standard_output(o.json) ? stderr : stdout);
+  // as `git diff --exit-code`: 1 tells a pipeline that collisions were found (CLI11's RuntimeError carries it)
+  if (!repair && o.exit_code && summary.total.colliding_before > 0) {
+    std::fflush(stdout);
+    throw CLI::RuntimeError(1);
+  }
 }
 
 void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required();
   cmd->add_option("--json", o.json, "Also write the JSON summary here (-: to standard output)");
   add_force_flag(*cmd, o.force);
-  add_engine_options(*cmd, o.run, repair);
+  add_model_options(*cmd, o.run.params, o.run.checks);
+  add_repair_options(*cmd, o.run, !repair);
   add_logging_options(*cmd, o.run);
 }
 
@@ -102,6 +111,7 @@ void add_check_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("check", "Detect self-collisions (FK, broadphase, exact energies); changes nothing");
   add_common(cmd, *options, false);
   cmd->add_option("--frames-out", options->output, "Write per-frame, per-clip and per-pair statistics to this HDF5 file");
+  cmd->add_flag("--exit-code", options->exit_code, "Exit with 1 when any frame collides (0 when none does), as git diff --exit-code");
   cmd->callback([options] { run(*options, false); });
 }
 

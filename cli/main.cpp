@@ -12,6 +12,7 @@
 #include "cli/common_options.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/interrupt.hpp"
+#include "cli/unknown_command.hpp"
 #include "io/error.hpp"
 
 int main(int argc, char** argv) {
@@ -37,6 +38,10 @@ int main(int argc, char** argv) {
   add_compare_command(app);
   add_exit_codes_to_help(app);
 
+  if (const auto message = unknown_command_message(app, argc, argv)) {
+    spdlog::error("{} (see --help)", *message);
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
     return kExitOk;
@@ -46,6 +51,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit status (check --exit-code), not an error
   } catch (const CLI::ParseError& e) {
     spdlog::error("{} (see --help)", e.what());
     return kExitUsage;

@@ -90,8 +90,9 @@ void OutputPaths::check() const {
   }
 }
 
-void add_force_flag(CLI::App& cmd, bool& force) {
-  cmd.add_flag("--force", force, "Replace outputs that already exist (never an input: that is always refused)");
+void add_force_flag(CLI::App& cmd, bool& force, const std::string& also) {
+  cmd.add_flag("--force", force,
+               "I know, do it anyway: replace outputs that already exist (never an input: that is always refused)" + also);
 }
 
 }  // namespace declash::cli

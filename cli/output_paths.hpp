@@ -43,7 +43,8 @@ class OutputPaths {
   std::vector<Entry> outputs_;
 };
 
-// Adds --force ("replace existing outputs") to cmd.
-void add_force_flag(CLI::App& cmd, bool& force);
+// Adds --force ("I know, do it anyway": replace existing outputs) to cmd; `also` appends what else it
+// allows on that command, e.g. an implausible body height on import.
+void add_force_flag(CLI::App& cmd, bool& force, const std::string& also = "");
 
 }  // namespace declash::cli
