@@ -95,29 +95,40 @@ struct BatchEngine::State {
   }
 
   // repairs the queued frames in place and completes their stats. reference (nullable): the frames
-  // before any change, for rotation_change (else the frames as queued). A polished frame was clean
-  // before the temporal falloff moved it: it keeps its `smoothed` status.
-  void flush(const BatchModel& m, float* rotations, const float* reference, std::span<FrameStats> stats,
-             std::int64_t* pair_hits_after, bool polish) {
+  // before any change, for rotation_change and restoring (else the frames as queued). A polished frame
+  // was clean before the temporal falloff moved it into collision: it is `smoothed` when the polish
+  // clears it (E = 0) and otherwise gets its original bits back, `clean` again. Pair hits are counted
+  // later, on the poses finally written (count_written).
+  void flush(const BatchModel& m, float* rotations, const float* reference, std::span<FrameStats> stats, bool polish) {
     if (queued == 0) return;
     BatchState& s = fix.state();
     const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
     kernels.gather(m, s, rotations, queue.data(), queued);
-    kernels.repair(m, s, params.method, pair_hits_after);
+    kernels.repair(m, s, params.method, nullptr);
     for (int l = 0; l < queued; ++l) {
       DECLASH_ASSERT(s.valid[l]);
       const std::size_t frame = static_cast<std::size_t>(queue[static_cast<std::size_t>(l)]);
       FrameStats& out = stats[frame];
       out.after = lane_parts(s, l);
       out.steps += s.steps[l];
-      out.status = polish ? FrameStatus::smoothed : scalar::classify(out.before, out.after, params.tolerance);
       const float* before = (reference ? reference : rotations) + frame * frame_floats;
-      if (params.method == Method::separate && !polish && out.status != FrameStatus::repaired) {
-        // separate writes a frame only when it repairs it: one it cannot (e.g. coincident joints, which
-        // have no direction to separate along) keeps its original bits instead of drifting off
-        restore_lane(s, m.num_joints, before, l);
-        out.after = out.before;
-        out.status = FrameStatus::unchanged;
+      if (polish) {
+        out.status = FrameStatus::smoothed;
+        if (out.after.total > 0.0f) {
+          // a smoothing that cannot be made clean is dropped: the frame was clean, and stays so
+          restore_lane(s, m.num_joints, before, l);
+          out.after = out.before;
+          out.status = FrameStatus::clean;
+        }
+      } else {
+        out.status = scalar::classify(out.before, out.after, params.tolerance);
+        if (params.method == Method::separate && out.status != FrameStatus::repaired) {
+          // separate writes a frame only when it repairs it: one it cannot (e.g. coincident joints, which
+          // have no direction to separate along) keeps its original bits instead of drifting off
+          restore_lane(s, m.num_joints, before, l);
+          out.after = out.before;
+          out.status = FrameStatus::unchanged;
+        }
       }
       out.rotation_change = lane_rotation_change(s, m.num_joints, before, l);
     }
@@ -127,8 +138,7 @@ struct BatchEngine::State {
 
   // method separate: blends the corrections into the clean neighbours, re-checks the frames that moved
   // and polishes those the blend made collide (DESIGN §1.7, engine/temporal_falloff.hpp)
-  void smooth(const BatchModel& m, std::span<float> rotations, std::span<FrameStats> stats,
-              std::int64_t* pair_hits_after) {
+  void smooth(const BatchModel& m, std::span<float> rotations, std::span<FrameStats> stats) {
     const std::size_t n = stats.size();
     const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
     for (std::size_t f = 0; f < n; ++f) {
@@ -166,22 +176,50 @@ struct BatchEngine::State {
           // the blend made it collide (or left a repaired frame colliding): polish it from the blended pose
           (was_clean ? queue : polish_queue)[static_cast<std::size_t>(was_clean ? queued++ : polish_queued++)] =
               static_cast<std::int64_t>(frame);
-          if (queued == batch_frames) flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
-          if (polish_queued == batch_frames) flush_sources(m, rotations.data(), stats, pair_hits_after);
+          if (queued == batch_frames) flush(m, rotations.data(), original.data(), stats, true);
+          if (polish_queued == batch_frames) flush_sources(m, rotations.data(), stats);
         }
       }
     }
-    flush_sources(m, rotations.data(), stats, pair_hits_after);
-    flush(m, rotations.data(), original.data(), stats, pair_hits_after, true);
+    flush_sources(m, rotations.data(), stats);
+    flush(m, rotations.data(), original.data(), stats, true);
   }
 
   // polishes the queued repaired frames that the smoothing left colliding (they keep a repair status)
-  void flush_sources(const BatchModel& m, float* rotations, std::span<FrameStats> stats, std::int64_t* pair_hits_after) {
+  void flush_sources(const BatchModel& m, float* rotations, std::span<FrameStats> stats) {
     std::swap(queue, polish_queue);
     std::swap(queued, polish_queued);
-    flush(m, rotations, original.data(), stats, pair_hits_after, false);
+    flush(m, rotations, original.data(), stats, false);
     std::swap(queue, polish_queue);
     std::swap(queued, polish_queued);
+  }
+
+  // Detection of every frame the repair wrote (status neither clean nor invalid) as it now stands:
+  // pair_hits_after counts these poses, and each frame's `after` is their energy. Clean frames carry
+  // their input bits (E = 0, no hit). The status of every frame must agree with the pose written.
+  void count_written(const BatchModel& m, std::span<const float> rotations, std::span<FrameStats> stats,
+                     std::int64_t* pair_hits_after) {
+    BatchState& s = detect.state();
+    const std::size_t n = stats.size();
+    std::size_t f = 0;
+    while (f < n) {
+      int count = 0;
+      for (; f < n && count < batch_frames; ++f)
+        if (stats[f].status != FrameStatus::clean && stats[f].status != FrameStatus::invalid)
+          check_queue[static_cast<std::size_t>(count++)] = static_cast<std::int64_t>(f);
+      if (count == 0) break;
+      kernels.gather(m, s, rotations.data(), check_queue.data(), count);
+      kernels.forward_kinematics(m, s);
+      kernels.cull_pairs(m, s, s.valid, false);
+      kernels.energy(m, s, pair_hits_after);
+      for (int l = 0; l < count; ++l) {
+        FrameStats& out = stats[static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)])];
+        // the same kernels on the same bits: the energy the repair reported is the written pose's
+        DECLASH_ASSERT(s.valid[l] && lane_parts(s, l).total == out.after.total);
+        out.after = lane_parts(s, l);
+        DECLASH_ASSERT(status_agrees(out, params.tolerance));
+      }
+    }
   }
 
   // binds the detection model and, for method separate, the optimiser's inflated model
@@ -279,7 +317,7 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
       if (stats[frame].status == FrameStatus::unchanged) {
         // colliding: queue it for a compacted repair batch
         st.queue[static_cast<std::size_t>(st.queued++)] = static_cast<std::int64_t>(frame);
-        if (st.queued == st.batch_frames) st.flush(m, rotations.data(), reference, stats, pair_hits_after.data(), false);
+        if (st.queued == st.batch_frames) st.flush(m, rotations.data(), reference, stats, false);
       } else if (stats[frame].status == FrameStatus::clean && s.renormalized[f]) {
         // clean but renormalised on request: the output carries the normalised quaternions
         float* out = rotations.data() + frame * frame_floats;
@@ -289,8 +327,9 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
       // clean and invalid frames are otherwise never written
     }
   }
-  st.flush(m, rotations.data(), reference, stats, pair_hits_after.data(), false);
-  if (temporal) st.smooth(m, rotations, stats, pair_hits_after.data());
+  st.flush(m, rotations.data(), reference, stats, false);
+  if (temporal) st.smooth(m, rotations, stats);
+  st.count_written(m, rotations, stats, pair_hits_after.data());
 }
 
 BroadphaseCounters BatchEngine::broadphase_counters() const {

@@ -16,6 +16,21 @@ const char* status_name(FrameStatus s) {
   return "unknown";
 }
 
+bool status_agrees(const FrameStats& s, float tolerance) {
+  const bool colliding = s.before.total > 0.0f;
+  const bool within = s.after.penetration <= tolerance;
+  const bool fell = s.after.total < s.before.total;
+  switch (s.status) {
+    case FrameStatus::clean:
+    case FrameStatus::smoothed: return !colliding && s.after.total == 0.0f;
+    case FrameStatus::repaired: return colliding && within;
+    case FrameStatus::reduced: return colliding && !within && fell;
+    case FrameStatus::unchanged: return colliding && !within && !fell;
+    case FrameStatus::invalid: return true;
+  }
+  return false;
+}
+
 const char* method_name(Method m) {
   switch (m) {
     case Method::seed: return "seed";

@@ -7,12 +7,12 @@ namespace declash::engine {
 
 // Stored in /stats/frames/status; the names are written as an attribute, so keep values stable.
 enum class FrameStatus : std::uint8_t {
-  clean = 0,      // E = 0 before repair: the frame is returned bit-identical
+  clean = 0,      // E = 0 before repair: the frame is returned bit-identical (normalised with --renormalize)
   repaired = 1,   // deepest remaining penetration <= tolerance
   reduced = 2,    // E fell, but not under the tolerance
   unchanged = 3,  // E did not fall
   invalid = 4,    // NaN, infinite, zero or non-unit quaternions: passed through untouched
-  smoothed = 5,   // clean, but moved by the temporal falloff of a nearby repair (method separate)
+  smoothed = 5,   // clean, moved by the temporal falloff of a nearby repair (method separate), and still E = 0
 };
 inline constexpr int kFrameStatusCount = 6;
 const char* status_name(FrameStatus s);
@@ -23,6 +23,12 @@ struct EnergyParts {
   float total = 0.0f;        // sphere + lambda * capsule
   float penetration = 0.0f;  // deepest single penetration, meters (0 when clean)
 };
+
+struct FrameStats;
+// True when a frame's status says what its energies say: clean and smoothed have E = 0 before and
+// after; a frame colliding before is repaired iff its deepest penetration after is within tolerance,
+// else reduced iff E fell, else unchanged; invalid has no energies.
+bool status_agrees(const FrameStats& s, float tolerance);
 
 struct FrameStats {
   EnergyParts before;

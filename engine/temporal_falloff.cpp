@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "engine/assert.hpp"
+#include "engine/portable_math.hpp"
 
 namespace declash::engine {
 namespace {
@@ -34,8 +35,11 @@ Quatd conjugate(const Quatd& q) { return {q.w, -q.x, -q.y, -q.z}; }
 Quatd exp_rotation(const double v[3]) {
   const double theta = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   if (theta == 0.0) return {1.0, 0.0, 0.0, 0.0};
-  const double s = std::sin(0.5 * theta) / theta;
-  return {std::cos(0.5 * theta), s * v[0], s * v[1], s * v[2]};
+  // portable sin/cos: the same bits on every CPU (engine/portable_math.hpp)
+  double half_sin, half_cos;
+  portable::sin_cos(0.5 * theta, half_sin, half_cos);
+  const double s = half_sin / theta;
+  return {half_cos, s * v[0], s * v[1], s * v[2]};
 }
 
 // log of a unit quaternion as a rotation vector, on the short way round (q and -q alike)
@@ -47,7 +51,7 @@ void log_rotation(Quatd q, double out[3]) {
     return;
   }
   // atan2 keeps the angle accurate near 0 and near pi, where acos(w) is not
-  const double theta = 2.0 * std::atan2(s, q.w);
+  const double theta = 2.0 * portable::atan2(s, q.w);
   const double k = theta / s;
   out[0] = k * q.x;
   out[1] = k * q.y;

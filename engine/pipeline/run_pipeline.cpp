@@ -13,6 +13,7 @@
 #include "engine/batch_engine.hpp"
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/input_checksum.hpp"
+#include "engine/pipeline/written_frames.hpp"
 #include "engine/temporal_falloff.hpp"
 
 namespace declash::engine {
@@ -281,6 +282,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     const bool cut = slot->frames.begin != slot->begin || slot->frames.count != slot->count;
     const FrameBlock& block = cut ? slot->core : slot->frames;
     const std::vector<FrameStats>& stats = cut ? slot->core_stats : slot->stats;
+    check_written_frames(block, stats, params);
     sink.write(block, stats);
     for (const std::uint64_t h : slot->frame_hash) checksum.add_frame_hash(h);
     segments.for_each(slot->begin, slot->count, [&](std::int64_t first, std::int64_t n, int clip) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -65,6 +67,38 @@ inline std::vector<std::vector<Quat<float>>> mixed_frames(const engine::Skeleton
     }
   }
   return frames;
+}
+
+// Float rounding bound (meters) of a distance between two joints of the engine's float FK: twice the
+// bound of one joint position. Each level of the chain adds one rotation product and one rotated offset:
+// counted generously, 16 roundings of unit roundoff u = 2^-24, each relative to the largest reach of the
+// body from its root (bones and radii); the errors of the D levels of the deepest chain add up.
+inline double fk_distance_rounding(const engine::Skeleton& skel) {
+  std::vector<double> reach(static_cast<std::size_t>(skel.num_joints), 0.0);
+  std::vector<int> depth(static_cast<std::size_t>(skel.num_joints), 0);
+  double largest_reach = 0.0;
+  int deepest = 0;
+  for (int j = 1; j < skel.num_joints; ++j) {
+    const auto p = static_cast<std::size_t>(skel.joint_parent[static_cast<std::size_t>(j)]);
+    const auto at = static_cast<std::size_t>(j);
+    reach[at] = reach[p] + double(skel.bone_length[at]) + double(skel.joint_radius[at]);
+    depth[at] = depth[p] + 1;
+    largest_reach = std::max(largest_reach, reach[at]);
+    deepest = std::max(deepest, depth[at]);
+  }
+  return 2.0 * deepest * 16.0 * std::ldexp(1.0, -24) * largest_reach;
+}
+
+// Largest distance (meters) of any joint from the root over every pose: the lever arm of a rotation.
+inline double largest_reach(const engine::Skeleton& skel) {
+  std::vector<double> reach(static_cast<std::size_t>(skel.num_joints), 0.0);
+  double largest = 0.0;
+  for (int j = 1; j < skel.num_joints; ++j) {
+    const auto at = static_cast<std::size_t>(j);
+    reach[at] = reach[static_cast<std::size_t>(skel.joint_parent[at])] + double(skel.bone_length[at]);
+    largest = std::max(largest, reach[at]);
+  }
+  return largest;
 }
 
 // Bytes of a trivially copyable range, for bit-for-bit comparisons.

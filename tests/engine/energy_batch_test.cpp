@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -26,33 +27,53 @@ void expect_energy_matches(const Skeleton& skel, unsigned seed) {
   h.fk();
   h.energy(hits.data());
 
+  // Tolerances from float rounding: a distance of the float FK is off by at most delta
+  // (fixtures::fk_distance_rounding), so each penetration is; sqrt(E) is the Euclidean norm of the vector
+  // of penetrations (times sqrt(lambda) = 1 for capsules), so it is off by at most sqrt(P) delta for P
+  // pairs that may penetrate. A pair penetrating even with every radius shrunk by delta penetrates in
+  // float too; one that penetrates only with radii grown by delta is a tie and may go either way.
+  const double delta = fixtures::fk_distance_rounding(skel);
+  Skeleton shrunk = skel, grown = skel;
+  for (float& r : shrunk.joint_radius) r = static_cast<float>(double(r) - delta);
+  for (float& r : grown.joint_radius) r = static_cast<float>(double(r) + delta);
   int colliding = 0;
-  std::vector<std::int64_t> reference_hits(hits.size(), 0);
+  std::vector<std::int64_t> sure_hits(hits.size(), 0), maybe_hits(hits.size(), 0);
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
     std::vector<Quat<double>> q = fixtures::cast_pose<double>(poses[f]);
     std::vector<Vec3<double>> x(q.size());
     std::vector<Quat<double>> rot(q.size());
     scalar::forward_kinematics<double>(skel, q.data(), Vec3<double>::Zero(), x.data(), rot.data());
     std::vector<std::uint8_t> penetrating;
-    const scalar::Energy<double> ref = scalar::energy<double>(skel, params, x.data(), &penetrating);
-    for (std::size_t k = 0; k < hits.size(); ++k) reference_hits[k] += penetrating[k];
+    const scalar::Energy<double> sure = scalar::energy<double>(shrunk, params, x.data(), &penetrating);
+    for (std::size_t k = 0; k < hits.size(); ++k) sure_hits[k] += penetrating[k];
+    const scalar::Energy<double> maybe = scalar::energy<double>(grown, params, x.data(), &penetrating);
+    for (std::size_t k = 0; k < hits.size(); ++k) maybe_hits[k] += penetrating[k];
+    const double candidates = double(std::count(penetrating.begin(), penetrating.end(), 1));
+    const scalar::Energy<double> ref = scalar::energy<double>(skel, params, x.data());
     const double total = h.state().energy_total[f];
     const double pen = h.state().penetration[f];
-    EXPECT_NEAR(std::sqrt(total), std::sqrt(ref.total), 1e-5) << "frame " << f;
-    EXPECT_NEAR(std::sqrt(double(h.state().energy_sphere[f])), std::sqrt(ref.sphere), 1e-5) << "frame " << f;
-    EXPECT_NEAR(std::sqrt(double(h.state().energy_capsule[f])), std::sqrt(ref.capsule), 1e-5) << "frame " << f;
-    EXPECT_NEAR(pen, ref.penetration, 1e-5) << "frame " << f;
-    // same classification unless the deeper of the two is within 10 um of the boundary
-    if (std::max(pen, ref.penetration) > 1e-5) {
-      EXPECT_EQ(total > 0.0, ref.total > 0.0) << "frame " << f;
+    const double norm_tol = std::sqrt(candidates) * delta;
+    EXPECT_NEAR(std::sqrt(total), std::sqrt(ref.total), norm_tol) << "frame " << f;
+    EXPECT_NEAR(std::sqrt(double(h.state().energy_sphere[f])), std::sqrt(ref.sphere), norm_tol) << "frame " << f;
+    EXPECT_NEAR(std::sqrt(double(h.state().energy_capsule[f])), std::sqrt(ref.capsule), norm_tol) << "frame " << f;
+    EXPECT_NEAR(pen, ref.penetration, delta) << "frame " << f;
+    // same classification unless the frame is a tie
+    if (sure.total > 0.0) {
+      EXPECT_GT(total, 0.0) << "frame " << f;
+    }
+    if (maybe.total == 0.0) {
+      EXPECT_EQ(total, 0.0) << "frame " << f;
     }
     colliding += ref.total > 0.0 ? 1 : 0;
   }
   // representative: both clean and colliding frames
   EXPECT_GT(colliding, frames / 4);
   EXPECT_LT(colliding, frames);
-  // pair hit counts agree but for pairs grazing within float rounding (none expected here)
-  for (std::size_t k = 0; k < hits.size(); ++k) EXPECT_NEAR(double(hits[k]), double(reference_hits[k]), 1.0) << pair_name(skel, int(k));
+  // pair hit counts: every sure pair-frame, and no more than the ties
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    EXPECT_GE(hits[k], sure_hits[k]) << pair_name(skel, int(k));
+    EXPECT_LE(hits[k], maybe_hits[k]) << pair_name(skel, int(k));
+  }
 }
 
 TEST(EnergyBatch, BatchedEnergyMatchesScalarReference) {

@@ -4,77 +4,23 @@
 #include "engine/pipeline/run_pipeline.hpp"
 
 #include <gtest/gtest.h>
-#include <oneapi/tbb/global_control.h>
 
 #include <cstring>
-#include <new>
 #include <stdexcept>
 
 #include "datasets/generator.hpp"
 #include "engine/batch_engine.hpp"
 #include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/memory_frames.hpp"
+#include "tests/pipeline/pipeline_fixtures.hpp"
 
 namespace declash::engine {
 namespace {
 
-// Captures everything written, and checks it arrives in order.
-class MemorySink final : public FrameSink {
- public:
-  void write(const FrameBlock& block, std::span<const FrameStats> stats) override {
-    EXPECT_EQ(block.begin, next_);
-    EXPECT_EQ(static_cast<std::size_t>(block.count), stats.size());
-    next_ += block.count;
-    rotations.insert(rotations.end(), block.local_rotation.begin(), block.local_rotation.end());
-    roots.insert(roots.end(), block.root_translation.begin(), block.root_translation.end());
-    frame_stats.insert(frame_stats.end(), stats.begin(), stats.end());
-  }
-  void finish(const RunSummary&) override { finished = true; }
-
-  std::vector<float> rotations, roots;
-  std::vector<FrameStats> frame_stats;
-  bool finished = false;
-
- private:
-  std::int64_t next_ = 0;
-};
-
-MotionData generated(std::int64_t frames, int clips, double colliding) {
-  datasets::GeneratorOptions g;
-  g.frames = frames;
-  g.clips = clips;
-  g.seed = 11;
-  g.colliding_fraction = colliding;
-  datasets::GeneratedSource source(g);
-  MotionData data;
-  data.header = source.header();
-  source.read(0, frames, data.frames);
-  return data;
-}
-
-struct PipelineRun {
-  MemorySink sink;
-  RunSummary summary;
-};
-
-PipelineRun run_all(const MotionData& data, bool repair, int threads, int batch, std::int64_t shard, std::int64_t chunk = 128) {
-  MemorySource source(data, chunk);
-  PipelineOptions options;
-  options.repair = repair;
-  options.threads = threads;
-  options.batch_frames = batch;
-  options.shard_frames = shard;
-  PipelineRun r;
-  {
-    // Fresh TBB workers for each run, joined before the results are read: ThreadSanitizer cannot see the
-    // system libtbb's own synchronisation, but it sees the workers' creation and join, so the run is
-    // ordered before and after everything else the test does (tools/tsan.supp).
-    tbb::task_scheduler_handle workers{tbb::attach{}};
-    r.summary = run_pipeline(source, r.sink, Params{}, options);
-    EXPECT_TRUE(tbb::finalize(workers, std::nothrow)) << "TBB workers still busy after the run";
-  }
-  return r;
-}
+using fixtures::generated;
+using fixtures::MemorySink;
+using fixtures::PipelineRun;
+using fixtures::run_all;
 
 bool same_bytes(const std::vector<FrameStats>& a, const std::vector<FrameStats>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(FrameStats)) == 0;
