@@ -153,17 +153,9 @@ struct BatchEngine::State {
                        std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
 
     // re-check the moved frames in detection batches (not counted: repair's inner passes never are)
-    BatchState& s = detect.state();
+    const BatchState& s = detect.state();
     std::size_t f = 0;
-    while (f < n) {
-      int count = 0;
-      for (; f < n && count < batch_frames; ++f)
-        if (moved[f]) check_queue[static_cast<std::size_t>(count++)] = static_cast<std::int64_t>(f);
-      if (count == 0) break;
-      kernels.gather(m, s, rotations.data(), check_queue.data(), count);
-      kernels.forward_kinematics(m, s);
-      kernels.cull_pairs(m, s, s.valid, false);
-      kernels.energy(m, s, nullptr);
+    while (const int count = detect_next(m, rotations, n, f, [&](std::size_t g) { return moved[g] != 0; }, nullptr)) {
       for (int l = 0; l < count; ++l) {
         const std::size_t frame = static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)]);
         FrameStats& out = stats[frame];
@@ -194,24 +186,35 @@ struct BatchEngine::State {
     std::swap(queued, polish_queued);
   }
 
+  // Detects, as they stand in rotations, the next batch of frames in [from, n) (of those selected), in
+  // the detection state; advances `from` past them and returns how many (their indices in check_queue).
+  // Pair hits go to pair_hits when it is given; the broadphase counters are not touched.
+  template <class Selected>
+  int detect_next(const BatchModel& m, std::span<const float> rotations, std::size_t n, std::size_t& from,
+                  Selected selected, std::int64_t* pair_hits) {
+    BatchState& s = detect.state();
+    int count = 0;
+    for (; from < n && count < batch_frames; ++from)
+      if (selected(from)) check_queue[static_cast<std::size_t>(count++)] = static_cast<std::int64_t>(from);
+    if (count == 0) return 0;
+    kernels.gather(m, s, rotations.data(), check_queue.data(), count);
+    kernels.forward_kinematics(m, s);
+    kernels.cull_pairs(m, s, s.valid, false);
+    kernels.energy(m, s, pair_hits);
+    return count;
+  }
+
   // Detection of every frame the repair wrote (status neither clean nor invalid) as it now stands:
   // pair_hits_after counts these poses, and each frame's `after` is their energy. Clean frames carry
   // their input bits (E = 0, no hit). The status of every frame must agree with the pose written.
   void count_written(const BatchModel& m, std::span<const float> rotations, std::span<FrameStats> stats,
                      std::int64_t* pair_hits_after) {
-    BatchState& s = detect.state();
-    const std::size_t n = stats.size();
+    const BatchState& s = detect.state();
+    auto written = [&](std::size_t g) {
+      return stats[g].status != FrameStatus::clean && stats[g].status != FrameStatus::invalid;
+    };
     std::size_t f = 0;
-    while (f < n) {
-      int count = 0;
-      for (; f < n && count < batch_frames; ++f)
-        if (stats[f].status != FrameStatus::clean && stats[f].status != FrameStatus::invalid)
-          check_queue[static_cast<std::size_t>(count++)] = static_cast<std::int64_t>(f);
-      if (count == 0) break;
-      kernels.gather(m, s, rotations.data(), check_queue.data(), count);
-      kernels.forward_kinematics(m, s);
-      kernels.cull_pairs(m, s, s.valid, false);
-      kernels.energy(m, s, pair_hits_after);
+    while (const int count = detect_next(m, rotations, stats.size(), f, written, pair_hits_after)) {
       for (int l = 0; l < count; ++l) {
         FrameStats& out = stats[static_cast<std::size_t>(check_queue[static_cast<std::size_t>(l)])];
         // the same kernels on the same bits: the energy the repair reported is the written pose's
