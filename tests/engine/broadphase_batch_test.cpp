@@ -98,14 +98,20 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
       }
     }
   }
-  // the counters are per frame: a pair-frame is tested when the pair's boxes over that frame overlap
-  std::int64_t frame_overlaps = 0;
+  // the counters are per frame: a pair-frame is tested when the pair's boxes over that frame overlap.
+  // Boxes of float positions are off by at most the float FK's rounding (fixtures::fk_distance_rounding
+  // bounds a distance, so it bounds a box face too): boxes that overlap even shrunk by it are tested,
+  // boxes that overlap only grown by it are ties
+  const double delta = fixtures::fk_distance_rounding(skel);
+  std::int64_t sure_overlaps = 0, maybe_overlaps = 0;
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
     for (const BonePair pair : skel.capsule_pairs) {
       const int m = pair.m, n = pair.n;
       const auto bone = [&](int b) { return std::vector<Vec3<double>>{x[f][static_cast<std::size_t>(skel.joint_parent[b])], x[f][static_cast<std::size_t>(b)]}; };
-      frame_overlaps += box_gap(bone(m), double(skel.capsule_radius(m)) + kSlack, bone(n),
-                                double(skel.capsule_radius(n)) + kSlack) < 0.0 ? 1 : 0;
+      const double gap = box_gap(bone(m), double(skel.capsule_radius(m)) + kSlack, bone(n),
+                                 double(skel.capsule_radius(n)) + kSlack);
+      sure_overlaps += gap < -delta ? 1 : 0;
+      maybe_overlaps += gap < delta ? 1 : 0;
     }
   }
   EXPECT_GT(penetrating, 10);
@@ -113,8 +119,8 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
   EXPECT_GT(h.state().pairs_culled, h.state().pairs_tested);
   EXPECT_EQ(h.state().pairs_tested + h.state().pairs_culled,
             static_cast<std::int64_t>(frames) * static_cast<std::int64_t>(skel.capsule_pairs.size()));
-  // up to pair-frames within float rounding of touching boxes
-  EXPECT_NEAR(double(h.state().pairs_tested), double(frame_overlaps), 2.0);
+  EXPECT_GE(h.state().pairs_tested, sure_overlaps);
+  EXPECT_LE(h.state().pairs_tested, maybe_overlaps);
 }
 
 TEST(BroadphaseBatch, BroadphaseFindsSameCandidatesAsAllPairs) {
