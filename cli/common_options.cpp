@@ -3,6 +3,7 @@
 #include <oneapi/tbb/info.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "cli/exit_codes.hpp"
@@ -119,6 +120,9 @@ int usable_threads(int requested) {
   // the cores this process may run on (its affinity mask), as TBB counts them
   const int cores = std::max(1, tbb::info::default_concurrency());
   if (requested <= 0) return cores;
+  // the determinism tests run more threads than this machine has cores, on purpose
+  const char* oversubscribe = std::getenv("DECLASH_ALLOW_OVERSUBSCRIPTION");
+  if (oversubscribe != nullptr && std::string(oversubscribe) == "1") return requested;
   if (requested > cores)
     spdlog::warn("--threads {} is more than the {} cores this process can use; using {}", requested, cores, cores);
   return std::min(requested, cores);

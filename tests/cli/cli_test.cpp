@@ -55,7 +55,9 @@ TEST_F(Cli, OutputIdenticalAcrossThreadsAndBatchSizes) {
         SCOPED_TRACE(std::string("threads ") + threads + " batch " + batch + " shard " + shard);
         const std::string out = path(std::string("rep_") + threads + "_" + batch + "_" + shard + ".h5");
         const ProcessResult r = declash({"repair", input(), "-o", out, "--threads", threads, "--batch-frames", batch,
-                                         "--shard-frames", shard, "-q"});
+                                         "--shard-frames", shard, "-q"},
+                                        // 7 threads on a 2-core machine: the cap would make it 2
+                                        {kEpoch, "DECLASH_ALLOW_OVERSUBSCRIPTION=1"});
         ASSERT_EQ(r.exit_code, 0) << r.err;
         const std::string bytes = read_bytes(out);
         ASSERT_FALSE(bytes.empty());
