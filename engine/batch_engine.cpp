@@ -15,14 +15,17 @@ namespace {
 
 const BatchKernels& select_kernels(Isa isa) {
   if (isa == Isa::automatic) {
-    // DECLASH_ISA overrides the cpuid choice; an avx2 request on a CPU without it falls back
+    // DECLASH_ISA overrides the cpuid choice; an avx2 request on a CPU without it (or on a target
+    // without the x86-64-v3 variant, such as aarch64) falls back to baseline
     const char* forced = std::getenv("DECLASH_ISA");
     if (forced && std::strcmp(forced, "baseline") == 0) isa = Isa::baseline;
     else isa = cpu_has_avx2() ? Isa::avx2 : Isa::baseline;
   }
   if (isa == Isa::avx2) {
     DECLASH_ASSERT(cpu_has_avx2());
+#if DECLASH_KERNEL_AVX2
     return batch_kernels_avx2();
+#endif
   }
   return batch_kernels_baseline();
 }
@@ -69,8 +72,12 @@ FrameStats detection_stats(const BatchState& state, int lane) {
 }  // namespace
 
 bool cpu_has_avx2() {
+#if DECLASH_KERNEL_AVX2
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;  // this target has no x86-64-v3 variant (engine/CMakeLists.txt)
+#endif
 }
 
 struct BatchEngine::State {

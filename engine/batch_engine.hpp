@@ -24,10 +24,11 @@ struct BroadphaseCounters {
 // Which compiled variant of the kernels runs. Both give bit-identical results (-ffp-contract=off).
 enum class Isa : std::uint8_t {
   automatic,  // avx2 when the CPU has AVX2 and FMA, else baseline; DECLASH_ISA=baseline|avx2 overrides
-  baseline,   // x86-64 (SSE2), runs anywhere
+  baseline,   // x86-64 (SSE2) on x86-64, the target's default ISA elsewhere (aarch64: ARMv8-A)
   avx2,       // x86-64-v3; requires cpu_has_avx2()
 };
-// True when this CPU can run the avx2 variant (AVX2 and FMA).
+// True when this CPU can run the avx2 variant (AVX2 and FMA); always false on a non-x86-64 target,
+// which has only the baseline variant.
 bool cpu_has_avx2();
 
 class BatchEngine {

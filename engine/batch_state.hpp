@@ -168,6 +168,9 @@ struct BatchKernels {
 };
 
 const BatchKernels& batch_kernels_baseline();
+#if DECLASH_KERNEL_AVX2
+// x86-64 builds only (engine/CMakeLists.txt); callers check cpu_has_avx2() first
 const BatchKernels& batch_kernels_avx2();
+#endif
 
 }  // namespace declash::engine

@@ -31,8 +31,9 @@ inline float lane_select(std::int32_t on, float a, float b) {
   return __builtin_bit_cast(float, bits);
 }
 
-// Four floats as one value (GCC vector extension: SSE registers on both ISAs, plain lane-wise IEEE
-// arithmetic, so no result differs from the scalar code). Used by the AoS <-> SoA transposes.
+// Four floats as one value (GCC vector extension: SSE registers on both x86-64 ISAs, Advanced SIMD on
+// aarch64, generic code elsewhere; plain lane-wise IEEE arithmetic, so no result differs from the scalar
+// code). Used by the AoS <-> SoA transposes.
 using Float4 = float __attribute__((vector_size(16)));
 
 // unaligned load / store of four consecutive floats

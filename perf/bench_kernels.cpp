@@ -109,7 +109,11 @@ const Corpus& corpus(SkeletonKind kind, bool repair) {
 }
 
 const engine::BatchKernels& kernels_of(engine::Isa isa) {
-  return isa == engine::Isa::avx2 ? engine::batch_kernels_avx2() : engine::batch_kernels_baseline();
+#if DECLASH_KERNEL_AVX2
+  if (isa == engine::Isa::avx2) return engine::batch_kernels_avx2();
+#endif
+  (void)isa;  // non-x86-64 targets have the baseline variant only
+  return engine::batch_kernels_baseline();
 }
 
 // Pre-gathered batches: consecutive frames of the corpus (or the listed frames), kBatchFrames per batch,

@@ -16,7 +16,13 @@ namespace {
 using fixtures::KernelHarness;
 using fixtures::Quat;
 
-const BatchKernels* const kIsas[] = {&batch_kernels_baseline(), &batch_kernels_avx2()};
+// the avx2 variant exists on x86-64 targets only (engine/CMakeLists.txt)
+const BatchKernels* const kIsas[] = {
+    &batch_kernels_baseline(),
+#if DECLASH_KERNEL_AVX2
+    &batch_kernels_avx2(),
+#endif
+};
 
 // DESIGN §3's rule for one quaternion, written out directly in float: the expected verdict and value
 bool reference_accept(const Params& params, float q[4], bool& renormalized) {
