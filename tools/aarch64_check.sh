@@ -55,11 +55,9 @@ cmake --preset release -B "$cross" --toolchain cmake/aarch64-linux-gnu.cmake \
 cmake --build "$cross" -j "$jobs" --target declash engine_tests cli_tests portability_tests
 file "$cross/cli/declash" | grep -q "ARM aarch64" || { echo "not an aarch64 binary: $cross/cli/declash"; exit 1; }
 
-# 3. tests under qemu, each executable in two shards at once (2 cores). Left out, each for a reason
-# of the emulator, not of declash's results:
-#  - Cli.ProgressAndQuietFlags-like timing is not asserted anywhere (no timed tests), so nothing is
-#    excluded for speed;
-#  - see `gtest_exclude` below for the list and its reasons.
+# 3. tests under qemu, each executable in two shards at once (2 cores). gtest_exclude (a gtest
+# negative filter, ':'-separated) lists what is left out, each for a reason of the emulator or of x86,
+# not of declash's results.
 gtest_exclude=""
 run_sharded() {
   local exe=$1 status=0 pids=()
