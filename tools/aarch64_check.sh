@@ -63,7 +63,7 @@ run_sharded() {
   local exe=$1 status=0 pids=()
   for shard in 0 1; do
     GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$shard \
-      qemu-aarch64 "$exe" --gtest_brief=1 --gtest_filter="-$gtest_exclude" >"$exe.shard$shard.log" 2>&1 &
+      timeout 900 qemu-aarch64 "$exe" --gtest_brief=1 --gtest_filter="-$gtest_exclude" >"$exe.shard$shard.log" 2>&1 &
     pids+=($!)
   done
   for i in 0 1; do
@@ -87,7 +87,7 @@ if [ -z "${DECLASH_EXE:-}" ]; then
   cmake --build "$root/release" -j "$jobs" --target declash
 fi
 arm_exe=$(realpath "$cross/cli/declash")
-[ "$("$x86_exe" --version)" = "$(qemu-aarch64 "$arm_exe" --version)" ] || {
+[ "$("$x86_exe" --version)" = "$(timeout 60 qemu-aarch64 "$arm_exe" --version)" ] || {
   echo "the two binaries are of different commits"; exit 1; }
 
 phase "seed repair on both"
@@ -96,9 +96,9 @@ trap 'rm -rf "$work"' EXIT
 export SOURCE_DATE_EPOCH=1700000000
 (cd "$work" &&
   "$x86_exe" generate -o corpus.h5 --frames 20000 --clips 12 --seed 11 --colliding 0.3 -q &&
-  qemu-aarch64 "$arm_exe" generate -o corpus.arm.h5 --frames 20000 --clips 12 --seed 11 --colliding 0.3 -q &&
+  timeout 600 qemu-aarch64 "$arm_exe" generate -o corpus.arm.h5 --frames 20000 --clips 12 --seed 11 --colliding 0.3 -q &&
   "$x86_exe" repair corpus.h5 -o seed.x86.h5 --method seed -q &&
-  qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q)
+  timeout 600 qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q)
 if cmp "$work/seed.x86.h5" "$work/seed.arm.h5"; then
   echo "seed repair: identical bytes ($(stat -c %s "$work/seed.x86.h5") bytes)"
 else
