@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/reliability/hdf5_edit.hpp"
 #include "tests/support/process.hpp"
 
 namespace declash {
@@ -26,6 +27,7 @@ namespace {
 
 using test::ProcessResult;
 using test::run_process;
+using reliability::H5Id;
 using test::TempDir;
 
 // FNV-1a, 64 bits (a fixed, platform-independent byte hash; no security needed)
@@ -43,22 +45,6 @@ class Fnv1a {
 
  private:
   std::uint64_t state_ = 0xcbf29ce484222325ull;
-};
-
-// Owns an hid_t and closes it with the given function.
-class H5Id {
- public:
-  H5Id(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
-    if (id_ < 0) throw std::runtime_error("HDF5 call failed: " + what);
-  }
-  ~H5Id() { close_(id_); }
-  H5Id(const H5Id&) = delete;
-  H5Id& operator=(const H5Id&) = delete;
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
 };
 
 // the names of the integer and float datasets under `group`, sorted (string datasets are names, not results)
