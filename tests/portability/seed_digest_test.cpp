@@ -28,7 +28,7 @@ namespace {
 using test::ProcessResult;
 using test::run_process;
 using reliability::H5Id;
-using test::TempDir;
+using test::ScratchDir;
 
 // FNV-1a, 64 bits (a fixed, platform-independent byte hash; no security needed)
 class Fnv1a {
@@ -109,7 +109,7 @@ constexpr const char* kSeedRepairDigest = "c5efbe08bdf06eb9";
 class Portability : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempDir;
+    dir_ = new ScratchDir("portability");
     const ProcessResult r = declash({"generate", "-o", input(), "--frames", "3000", "--clips", "6", "--seed", "23",
                                      "--colliding", "0.33", "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -117,13 +117,13 @@ class Portability : public ::testing::Test {
   static void TearDownTestSuite() { delete dir_; }
   static ProcessResult declash(std::vector<std::string> args) {
     args.insert(args.begin(), DECLASH_EXE);
-    return run_process(args, {"SOURCE_DATE_EPOCH=1700000000"});
+    return run_process(args, test::with_env({"SOURCE_DATE_EPOCH=1700000000"}));
   }
   static std::string input() { return dir_->file("corpus.h5"); }
   static std::string path(const std::string& name) { return dir_->file(name); }
-  static TempDir* dir_;
+  static ScratchDir* dir_;
 };
-TempDir* Portability::dir_ = nullptr;
+ScratchDir* Portability::dir_ = nullptr;
 
 TEST_F(Portability, GeneratedCorpusHasTheCommittedDigest) {
   const std::string actual = digest_of(input(), {"/frames/local_rotation", "/frames/root_translation"});
@@ -151,7 +151,7 @@ TEST_F(Portability, SeedRepairDigestIsTheSameForEveryIsa) {
     SCOPED_TRACE(isa);
     std::vector<std::string> args = {DECLASH_EXE, "repair", input(), "-o", path(std::string("isa_") + isa + ".h5"),
                                      "--method", "seed", "-q"};
-    const ProcessResult r = run_process(args, {"SOURCE_DATE_EPOCH=1700000000", std::string("DECLASH_ISA=") + isa});
+    const ProcessResult r = run_process(args, test::with_env({"SOURCE_DATE_EPOCH=1700000000", std::string("DECLASH_ISA=") + isa}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(frames_and_stats_digest(path(std::string("isa_") + isa + ".h5")), kSeedRepairDigest);
   }
