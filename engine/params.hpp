@@ -36,4 +36,23 @@ struct Params {
   int falloff_frames = 6;       // half-width of the temporal blending window
 };
 
+// Calls visit(name, field) for every numeric parameter a run records in its provenance, in one fixed
+// order (field is float&, int& or bool&, const for a const Params), so that the provenance writer and
+// its reader cannot drift apart. The method is recorded separately, as text.
+template <typename P, typename Visitor>
+void for_each_recorded_param(P& p, Visitor&& visit) {
+  visit("rho", p.rho);
+  visit("lambda", p.lambda);
+  visit("exclude_depth", p.exclude_depth);
+  visit("step_size", p.step_size);
+  visit("steps", p.steps);
+  visit("tolerance", p.tolerance);
+  visit("exclude_rest_overlaps", p.exclude_rest_overlaps);
+  visit("quat_norm_tolerance", p.quat_norm_tolerance);
+  visit("renormalize", p.renormalize);
+  visit("margin", p.margin);
+  visit("prior_weight", p.prior_weight);
+  visit("falloff_frames", p.falloff_frames);
+}
+
 }  // namespace declash::engine

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <type_traits>
 
 #include "engine/assert.hpp"
 #include "io/atomic_file.hpp"
@@ -444,30 +445,20 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
   h5::write_string_attribute(g, "method", engine::method_name(p.method), kWrite, context);
   const std::uint8_t repaired = summary->repaired ? 1 : 0;
   write_scalar(g, "repaired", H5T_STD_U8LE, H5T_NATIVE_UINT8, &repaired, context);
-  auto real = [&](const char* name, const float& value) {
-    write_scalar(g, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, &value, context);
-  };
-  auto integer = [&](const char* name, const int& value) {
-    const std::int32_t v = value;
-    write_scalar(g, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &v, context);
-  };
-  auto flag = [&](const char* name, bool value) {
-    const std::uint8_t v = value ? 1 : 0;
-    write_scalar(g, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, &v, context);
-  };
-  // every engine::Params field, by its name
-  real("rho", p.rho);
-  real("lambda", p.lambda);
-  integer("exclude_depth", p.exclude_depth);
-  real("step_size", p.step_size);
-  integer("steps", p.steps);
-  real("tolerance", p.tolerance);
-  flag("exclude_rest_overlaps", p.exclude_rest_overlaps);
-  real("quat_norm_tolerance", p.quat_norm_tolerance);
-  flag("renormalize", p.renormalize);
-  real("margin", p.margin);
-  real("prior_weight", p.prior_weight);
-  integer("falloff_frames", p.falloff_frames);
+  // every engine::Params field, by its name, in its own type
+  engine::for_each_recorded_param(p, [&](const char* name, const auto& value) {
+    using Field = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<Field, float>) {
+      write_scalar(g, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, &value, context);
+    } else if constexpr (std::is_same_v<Field, int>) {
+      const std::int32_t v = value;
+      write_scalar(g, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &v, context);
+    } else {
+      static_assert(std::is_same_v<Field, bool>);
+      const std::uint8_t v = value ? 1 : 0;
+      write_scalar(g, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, &v, context);
+    }
+  });
   const std::string input_file = options.input_name.empty() ? input_path : options.input_name;
   h5::write_string_attribute(g, "input_file", std::filesystem::path(input_file).filename().string(), kWrite, context);
   h5::write_string_attribute(g, "input_checksum", hex16(summary->input_checksum), kWrite, context);

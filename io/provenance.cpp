@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_strings.hpp"
@@ -133,37 +134,16 @@ StatsTotals read_stats_totals(const std::string& path) {
 
 std::vector<std::string> apply_provenance_params(const Provenance& provenance, engine::Params& p) {
   std::vector<std::string> set;
-  auto real = [&](const char* name, float& field) {
-    if (const ProvenanceAttribute* a = provenance.find(name); a && a->number) {
-      field = static_cast<float>(*a->number);
-      set.push_back(name);
-    }
-  };
-  auto integer = [&](const char* name, int& field) {
-    if (const ProvenanceAttribute* a = provenance.find(name); a && a->number) {
-      field = static_cast<int>(std::lround(*a->number));
-      set.push_back(name);
-    }
-  };
-  auto flag = [&](const char* name, bool& field) {
-    if (const ProvenanceAttribute* a = provenance.find(name); a && a->number) {
-      field = *a->number != 0.0;
-      set.push_back(name);
-    }
-  };
   // every engine::Params field the writer records (io/hdf5_writer.cpp, write_provenance)
-  real("rho", p.rho);
-  real("lambda", p.lambda);
-  integer("exclude_depth", p.exclude_depth);
-  real("step_size", p.step_size);
-  integer("steps", p.steps);
-  real("tolerance", p.tolerance);
-  flag("exclude_rest_overlaps", p.exclude_rest_overlaps);
-  real("quat_norm_tolerance", p.quat_norm_tolerance);
-  flag("renormalize", p.renormalize);
-  real("margin", p.margin);
-  real("prior_weight", p.prior_weight);
-  integer("falloff_frames", p.falloff_frames);
+  engine::for_each_recorded_param(p, [&](const char* name, auto& field) {
+    const ProvenanceAttribute* a = provenance.find(name);
+    if (a == nullptr || !a->number) return;
+    using Field = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<Field, float>) field = static_cast<float>(*a->number);
+    else if constexpr (std::is_same_v<Field, int>) field = static_cast<int>(std::lround(*a->number));
+    else field = *a->number != 0.0;
+    set.push_back(name);
+  });
   if (const ProvenanceAttribute* a = provenance.find("method"); a && engine::parse_method(a->text, p.method))
     set.push_back("method");
   return set;
