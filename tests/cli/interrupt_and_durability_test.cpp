@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <csignal>
 #include <filesystem>
 #include <sstream>
@@ -93,9 +95,13 @@ TEST(DurableOutput, EachOutputIsFsyncedRenamedAndItsFolderFsynced) {
   ASSERT_EQ(run_declash({"generate", "-o", input, "--frames", "500", "--clips", "2", "-q"}).exit_code, 0);
   fs::create_symlink(elsewhere / "summary.json", dir / "summary.json");
   const std::string trace = dir.file("trace.txt");
+  // LeakSanitizer cannot run under ptrace: in a sanitizer build the traced child runs without it
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string no_leak_check = "ASAN_OPTIONS=" + std::string(asan != nullptr ? std::string(asan) + ":" : "") + "detect_leaks=0";
   const ProcessResult r =
       run_process({"/usr/bin/strace", "-f", "-y", "-qq", "-e", "trace=fsync,fdatasync,rename,renameat,renameat2", "-o",
-                   trace, DECLASH_EXE, "repair", input, "-o", dir.file("out.h5"), "--json", dir.file("summary.json"), "-q"});
+                   trace, DECLASH_EXE, "repair", input, "-o", dir.file("out.h5"), "--json", dir.file("summary.json"), "-q"},
+                  test::with_env({no_leak_check}));
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   std::vector<std::string> lines;
   std::istringstream text(read_bytes(trace));

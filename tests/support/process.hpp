@@ -54,7 +54,7 @@ struct ProcessResult {
 struct ProcessOptions {
   double timeout_seconds = 120.0;       // generous: sanitizer builds are several times slower
   std::int64_t file_size_limit = -1;    // bytes, RLIMIT_FSIZE in the child; -1: unlimited
-  std::vector<std::string> env;         // extra "NAME=value" entries, added to the inherited environment
+  std::vector<std::string> env;         // extra "NAME=value" entries, added to (or replacing) the inherited ones
 };
 
 inline ProcessOptions timeout_after(double seconds) {
@@ -137,7 +137,15 @@ inline pid_t spawn_process(const std::vector<std::string>& command, const Proces
   argv.push_back(nullptr);
 
   std::vector<std::string> env_text;
-  for (char** e = environ; *e != nullptr; ++e) env_text.emplace_back(*e);
+  // an extra entry replaces an inherited one of the same name (getenv would find the inherited one first)
+  auto overridden = [&](const std::string& entry) {
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    for (const std::string& extra : options.env)
+      if (extra.compare(0, name.size(), name) == 0) return true;
+    return false;
+  };
+  for (char** e = environ; *e != nullptr; ++e)
+    if (!overridden(*e)) env_text.emplace_back(*e);
   env_text.insert(env_text.end(), options.env.begin(), options.env.end());
   std::vector<char*> envp;
   for (std::string& e : env_text) envp.push_back(e.data());
