@@ -15,6 +15,7 @@ option(DECLASH_FP_CONTRACT_OFF "Forbid FMA contraction so every ISA gives the sa
 option(DECLASH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DECLASH_BUILD_PERF "Build the Google Benchmark programs" ON)
 option(DECLASH_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(DECLASH_BUILD_PYTHON "Build the Python module (needs pybind11-dev and python3-dev; skipped when absent)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -63,6 +64,13 @@ set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O3 -g")
 
 include_directories(${CMAKE_SOURCE_DIR})
 
+# The Python module is a shared object that links the static libraries, so everything is position
+# independent; -fno-semantic-interposition keeps GCC inlining across functions as it does without -fPIC.
+if(DECLASH_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 add_subdirectory(engine)
 if(EXISTS ${CMAKE_SOURCE_DIR}/io/CMakeLists.txt)
   add_subdirectory(io)
@@ -79,6 +87,9 @@ if(DECLASH_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(DECLASH_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/python/CMakeLists.txt)
+  add_subdirectory(python)
 endif()
 if(DECLASH_BUILD_PERF AND EXISTS ${CMAKE_SOURCE_DIR}/perf/CMakeLists.txt)
   find_package(benchmark REQUIRED)

@@ -1,8 +1,14 @@
-# The declash command: CLI11 + spdlog wiring io/ to engine/.
+# The declash command: CLI11 + spdlog wiring io/ to engine/. Everything but main() is a library, which
+# the Python module (python/) links too, so both parse parameters and run files with the same code.
 find_package(fmt REQUIRED)
 file(GLOB DECLASH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(declash ${DECLASH_CLI_SOURCES})
-target_link_libraries(declash PRIVATE declash_pipeline declash_io declash_datasets CLI11::CLI11 spdlog::spdlog
-                      declash_warnings)
+list(REMOVE_ITEM DECLASH_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(declash_cli STATIC ${DECLASH_CLI_SOURCES})
+target_link_libraries(declash_cli PUBLIC declash_pipeline declash_io declash_datasets CLI11::CLI11 spdlog::spdlog
+                      PRIVATE declash_warnings)
+target_compile_definitions(declash_cli PRIVATE
+  DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
+add_executable(declash ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+target_link_libraries(declash PRIVATE declash_cli declash_warnings)
 target_compile_definitions(declash PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")

@@ -1,24 +1,13 @@
 // declash check / declash repair: the engine over a whole HDF5 file through the oneTBB pipeline.
 
-#include <oneapi/tbb/global_control.h>
-#include <spdlog/spdlog.h>
-
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <memory>
-#include <new>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/file_run.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
-#include "engine/pipeline/run_pipeline.hpp"
-#include "io/error.hpp"
-#include "io/hdf5_preflight.hpp"
-#include "io/hdf5_reader.hpp"
-#include "io/hdf5_writer.hpp"
 
 namespace declash::cli {
 namespace {
@@ -32,56 +21,20 @@ struct CheckRepairOptions {
   bool exit_code = false;  // check: exit 1 when any frame collides
 };
 
-// Detection without --frames-out writes nothing.
-class NullSink final : public engine::FrameSink {
- public:
-  void write(const engine::FrameBlock&, std::span<const engine::FrameStats>) override {}
-  void finish(const engine::RunSummary&) override {}
-};
-
 void run(CheckRepairOptions& o, bool repair) {
   apply_run_options(o.run);
-  OutputPaths paths(o.force);
-  paths.add_input(o.input, "the input file (the positional argument)");
-  paths.add_output(o.output, repair ? "-o" : "--frames-out");
-  paths.add_json_output(o.json);
-  paths.check();
-  // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
-  io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
-  io::Hdf5Reader reader(o.input);
-
-  io::WriteOptions write_options;
-  write_options.mode = repair ? io::WriteMode::repaired : io::WriteMode::stats_only;
-  write_options.command = repair ? "repair" : "check";
-  write_options.input_name = std::filesystem::path(o.input).filename().string();
-  std::unique_ptr<engine::FrameSink> sink;
-  if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
-  else sink = std::make_unique<NullSink>();
-
   const char* verb = repair ? "repair" : "check";
-  spdlog::info("{} {}: {} frames, {} clips, {} joints{}", verb, o.input, reader.header().num_frames,
-               reader.header().clips.size(), reader.header().num_joints(),
-               repair ? std::string(", method ") + engine::method_name(o.run.params.method) : std::string());
   Progress progress(verb, o.run.quiet);
-  engine::PipelineOptions pipeline;
-  pipeline.repair = repair;
-  pipeline.threads = o.run.threads;
-  pipeline.batch_frames = o.run.batch_frames;
-  pipeline.shard_frames = o.run.shard_frames;
-  pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
-  pipeline.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
-  progress.update(0, reader.header().num_frames);  // the total, so that computed frames show before a shard is written
-
-  const auto start = std::chrono::steady_clock::now();
-  engine::RunSummary summary = [&] {
-    // TBB's workers are joined when the run is over, before the reader they read through is destroyed:
-    // ThreadSanitizer cannot see the uninstrumented libtbb's synchronisation, but it sees the join
-    tbb::task_scheduler_handle workers{tbb::attach{}};
-    engine::RunSummary s = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
-    (void)tbb::finalize(workers, std::nothrow);
-    return s;
-  }();
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  FileRun request;
+  request.repair = repair;
+  request.input = o.input;
+  request.output = o.output;
+  request.json = o.json;
+  request.force = o.force;
+  request.run = o.run;
+  request.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
+  request.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
+  const engine::RunSummary summary = run_file(request);
   progress.finish();
 
   const ReportContext context{verb, o.input, o.output};

@@ -1,0 +1,71 @@
+#include "cli/file_run.hpp"
+
+#include <oneapi/tbb/global_control.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <new>
+
+#include "cli/output_paths.hpp"
+#include "engine/pipeline/run_pipeline.hpp"
+#include "io/hdf5_preflight.hpp"
+#include "io/hdf5_reader.hpp"
+#include "io/hdf5_writer.hpp"
+
+namespace declash::cli {
+namespace {
+
+// Detection without --frames-out writes nothing.
+class NullSink final : public engine::FrameSink {
+ public:
+  void write(const engine::FrameBlock&, std::span<const engine::FrameStats>) override {}
+  void finish(const engine::RunSummary&) override {}
+};
+
+}  // namespace
+
+engine::RunSummary run_file(const FileRun& o) {
+  OutputPaths paths(o.force);
+  paths.add_input(o.input, "the input file (the positional argument)");
+  paths.add_output(o.output, o.repair ? "-o" : "--frames-out");
+  paths.add_json_output(o.json);
+  paths.check();
+  // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
+  io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
+  io::Hdf5Reader reader(o.input);
+
+  io::WriteOptions write_options;
+  write_options.mode = o.repair ? io::WriteMode::repaired : io::WriteMode::stats_only;
+  write_options.command = o.repair ? "repair" : "check";
+  write_options.input_name = std::filesystem::path(o.input).filename().string();
+  std::unique_ptr<engine::FrameSink> sink;
+  if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
+  else sink = std::make_unique<NullSink>();
+
+  const engine::MotionHeader& header = reader.header();
+  spdlog::info("{} {}: {} frames, {} clips, {} joints{}", o.repair ? "repair" : "check", o.input, header.num_frames,
+               header.clips.size(), header.num_joints(),
+               o.repair ? std::string(", method ") + engine::method_name(o.run.params.method) : std::string());
+  engine::PipelineOptions pipeline;
+  pipeline.repair = o.repair;
+  pipeline.threads = o.run.threads;
+  pipeline.batch_frames = o.run.batch_frames;
+  pipeline.shard_frames = o.run.shard_frames;
+  pipeline.progress = o.progress;
+  pipeline.frames_computed = o.frames_computed;
+  // the total, so that computed frames show before a shard is written
+  if (o.progress) o.progress(0, header.num_frames);
+
+  const auto start = std::chrono::steady_clock::now();
+  // TBB's workers are joined when the run is over, before the reader they read through is destroyed:
+  // ThreadSanitizer cannot see the uninstrumented libtbb's synchronisation, but it sees the join
+  tbb::task_scheduler_handle workers{tbb::attach{}};
+  engine::RunSummary summary = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
+  (void)tbb::finalize(workers, std::nothrow);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace declash::cli
