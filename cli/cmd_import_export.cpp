@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -14,6 +15,7 @@
 #include "engine/pipeline/copy_frames.hpp"
 #include "engine/pipeline/memory_frames.hpp"
 #include "io/bvh_import.hpp"
+#include "io/bvh_source.hpp"
 #include "io/bvh_writer.hpp"
 #include "io/atomic_file.hpp"
 #include "io/error.hpp"
@@ -41,6 +43,8 @@ struct ExportOptions {
   std::string output;
   std::string clip;
   std::string unit = "cm";
+  bool unit_given = false;
+  bool canonical = false;  // declash's own layout even when the file keeps the source's (/source/bvh)
   bool quiet = false;
   std::string log_level = "info";
   bool force = false;
@@ -78,8 +82,13 @@ void refuse_implausible_heights(const io::BvhImportFacts& facts, const ImportOpt
                                                "or --force to import anyway");
 }
 
-void write_dataset(const engine::MotionData& data, const std::string& output, const ImportOptions& o) {
+void write_dataset(const engine::MotionData& data, const io::BvhSourceSet& layout, const std::string& output,
+                   const ImportOptions& o) {
   io::WriteOptions w;
+  // the files' own layout, so export bvh can give them back as they were written
+  w.write_extra = [&layout](io::h5::Id file, io::h5::Id gcpl, io::h5::Id dcpl, const std::string& path) {
+    io::write_bvh_source(file, gcpl, dcpl, layout, path);
+  };
   w.mode = io::WriteMode::frames;
   w.quat_order = *io::parse_quat_order(o.quat_order);
   w.layout.gzip_level = o.compression == "gzip" ? 4 : -1;
@@ -102,17 +111,24 @@ void import_bvh(const ImportOptions& o) {
   apply_verbosity(o.quiet, o.log_level);
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
   const bool by_topology = output_is_folder(o.output);
+  std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
+  const std::vector<io::BvhSource> sources = io::collect_bvh_sources(inputs);
+  // the inputs are the files found too: -o inside an input folder must not replace one of them
+  auto add_inputs = [&](OutputPaths& paths) {
+    for (const std::string& input : o.inputs) paths.add_input(input, "an input (a positional argument)");
+    for (const io::BvhSource& source : sources) paths.add_input(source.file.string(), "an input (a BVH file found)");
+  };
   OutputPaths paths(o.force);
-  for (const std::string& input : o.inputs) paths.add_input(input, "an input (a positional argument)");
+  add_inputs(paths);
   if (by_topology) check_output_folder(o.output);
   else paths.add_output(o.output, "-o");
   paths.check();
-  std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
   std::vector<std::string> warnings;
   io::BvhImportFacts facts;
   facts.skip_mismatched = o.skip_mismatched;
   if (!by_topology) {
-    const engine::MotionData data = io::import_bvh_paths(inputs, unit, &warnings, &facts);
+    io::BvhSourceSet layout;
+    const engine::MotionData data = io::import_bvh(sources, unit, &warnings, &facts, &layout);
     for (const std::string& w : warnings) spdlog::warn("{}", w);
     refuse_implausible_heights(facts, o);
     if (!facts.skipped.empty()) {
@@ -120,15 +136,15 @@ void import_bvh(const ImportOptions& o) {
                    count_noun(static_cast<long long>(facts.skipped.size()), "file"));
       for (const std::string& file : facts.skipped) spdlog::warn("  {}", file);
     }
-    write_dataset(data, o.output, o);
+    write_dataset(data, layout, o.output, o);
     return;
   }
-  std::vector<io::BvhTopologyDataset> datasets = io::import_bvh_by_topology(io::collect_bvh_sources(inputs), unit, &warnings, &facts);
+  std::vector<io::BvhTopologyDataset> datasets = io::import_bvh_by_topology(sources, unit, &warnings, &facts);
   for (const std::string& w : warnings) spdlog::warn("{}", w);
   refuse_implausible_heights(facts, o);
   // every dataset file is checked against the inputs and the others before the first is written
   OutputPaths files_paths(o.force);
-  for (const std::string& input : o.inputs) files_paths.add_input(input, "an input (a positional argument)");
+  add_inputs(files_paths);
   std::vector<std::string> files;
   for (const io::BvhTopologyDataset& d : datasets) {
     files.push_back((std::filesystem::path(o.output) / (d.name + ".h5")).string());
@@ -139,7 +155,7 @@ void import_bvh(const ImportOptions& o) {
   std::vector<std::string> written;
   for (std::size_t i = 0; i < datasets.size(); ++i) {
     const io::BvhTopologyDataset& d = datasets[i];
-    write_dataset(d.data, files[i], o);
+    write_dataset(d.data, d.layout, files[i], o);
     written.push_back(files[i] + ": " + count_noun(static_cast<long long>(d.files.size()), "file") + ", " +
                       std::to_string(d.data.header.num_joints()) + " joints, first " + d.files.front());
   }
@@ -189,15 +205,37 @@ void export_bvh(const ExportOptions& o) {
     paths.add_output(files.back(), "-o");
   }
   paths.check();
+  // the source layout (/source/bvh) unless --canonical, or a --unit other than the import's asks for ours
+  std::optional<io::BvhSourceSet> layout;
+  if (!o.canonical) layout = io::read_bvh_source(o.input, header);
+  if (layout && o.unit_given && unit.meters_per_unit != layout->unit.meters_per_unit) {
+    spdlog::info("--unit {} differs from the unit the files were imported with ({}): writing declash's layout, "
+                 "not the files' own", o.unit, layout->unit.name);
+    layout.reset();
+  }
   engine::FrameBlock frames;
   for (std::size_t i = 0; i < clips.size(); ++i) {
     const engine::ClipInfo& clip = header.clips[clips[i]];
     reader.read(clip.start, clip.length, frames);
     frames.begin = clip.start;
     std::ostringstream text;
-    io::write_bvh(text, header, clips[i], frames, unit);
+    std::string how;
+    if (layout) {
+      const io::BvhRestoreFacts facts = io::write_bvh_source_layout(text, *layout, header, clips[i], frames);
+      how = ", source layout: " + std::to_string(facts.frames_verbatim) + " as written, " +
+            std::to_string(facts.frames_rewritten) + " rewritten";
+      if (!facts.unwritable_joints.empty()) {
+        std::string names;
+        for (const std::string& n : facts.unwritable_joints) names += (names.empty() ? "" : ", ") + n;
+        spdlog::warn("{}: {} changed, but its channels in the source cannot hold the change (a rotation needs three "
+                     "rotation channels, a translation position channels); its source values are kept: give "
+                     "--canonical to write every change", files[i], names);
+      }
+    } else {
+      io::write_bvh(text, header, clips[i], frames, unit);
+    }
     io::write_file_atomically(files[i], text.str());
-    spdlog::info("wrote {} ({} frames)", files[i], clip.length);
+    spdlog::info("wrote {} ({} frames{})", files[i], clip.length, how);
   }
 }
 
@@ -234,10 +272,19 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Output folder, or a .bvh file for one clip (--clip, or a one-clip file)")
       ->required();
   cmd->add_option("--clip", o->clip, "Only this clip (by name)");
-  cmd->add_option("--unit", o->unit, "Length unit to write: cm, m, mm, in or meters per unit")->capture_default_str();
+  CLI::Option* unit = cmd->add_option("--unit", o->unit,
+                                      "Length unit to write: cm, m, mm, in or meters per unit (another unit than the "
+                                      "import's writes declash's layout)")
+                          ->capture_default_str();
+  cmd->add_flag("--canonical", o->canonical,
+                "Write declash's layout (6-channel root, ZYX rotations) even for clips imported from BVH, whose "
+                "own hierarchy and channels are restored by default");
   add_verbosity_options(*cmd, o->quiet, o->log_level);
   add_force_flag(*cmd, o->force);
-  cmd->callback([o] { export_bvh(*o); });
+  cmd->callback([o, unit] {
+    o->unit_given = unit->count() > 0;
+    export_bvh(*o);
+  });
 }
 
 }  // namespace declash::cli

@@ -35,9 +35,12 @@ constexpr auto kTickEvery = std::chrono::seconds(1);
 constexpr auto kLogAtLeastEvery = std::chrono::seconds(30);
 }  // namespace
 
-Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), terminal_(isatty(STDERR_FILENO) != 0) {
-  if (!quiet_) ticker_ = std::thread([this] { tick(); });
+Progress::Progress(std::string label, bool quiet, ProgressHooks hooks)
+    : hooks_(std::move(hooks)), label_(std::move(label)), quiet_(quiet),
+      terminal_(hooks_.terminal < 0 ? isatty(STDERR_FILENO) != 0 : hooks_.terminal != 0) {
+  start_ = now();
+  if (!terminal_) last_draw_ = start_;  // the 30 s without a line count from the start
+  if (!quiet_ && hooks_.ticker) ticker_ = std::thread([this] { tick(); });
 }
 
 Progress::~Progress() { finish(); }
@@ -46,10 +49,19 @@ void Progress::tick() {
   std::unique_lock lock(mutex_);
   while (!stop_) {
     wake_.wait_for(lock, kTickEvery);
-    if (stop_ || total_ <= 0) continue;
-    const Clock::time_point now = Clock::now();
-    if (terminal_ ? now - last_draw_ >= kTickEvery : now - last_draw_ >= kLogAtLeastEvery) draw(now);
+    if (!stop_) poll_locked(now());
   }
+}
+
+void Progress::poll() {
+  if (quiet_) return;
+  const std::lock_guard lock(mutex_);
+  poll_locked(now());
+}
+
+void Progress::poll_locked(Clock::time_point now) {
+  if (total_ <= 0) return;
+  if (terminal_ ? now - last_draw_ >= kTickEvery : now - last_draw_ >= kLogAtLeastEvery) draw(now);
 }
 
 void Progress::update(std::int64_t done, std::int64_t total) {
@@ -57,14 +69,14 @@ void Progress::update(std::int64_t done, std::int64_t total) {
   const std::lock_guard lock(mutex_);
   done_ = done;
   total_ = total;
-  advance(Clock::now());
+  advance(now());
 }
 
 void Progress::computed(std::int64_t frames) {
   if (quiet_) return;
   const std::lock_guard lock(mutex_);
   computed_ += frames;
-  if (total_ > 0) advance(Clock::now());
+  if (total_ > 0) advance(now());
 }
 
 void Progress::advance(Clock::time_point now) {
@@ -95,8 +107,11 @@ void Progress::draw(Clock::time_point now) {
     drawn_ = true;
     return;
   }
-  spdlog::info("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} elapsed{}{})", label_, 100.0 * fraction, done, total_,
-               format_count(rate), format_duration(elapsed), left.empty() ? "" : ", ", left);
+  const std::string line = fmt::format("{}: {:3.0f}% ({} of {} frames, {} frames/s, {} elapsed{}{})", label_,
+                                       100.0 * fraction, done, total_, format_count(rate), format_duration(elapsed),
+                                       left.empty() ? "" : ", ", left);
+  if (hooks_.log) hooks_.log(line);
+  else spdlog::info("{}", line);
 }
 
 void Progress::finish() {

@@ -7,15 +7,24 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
 
 namespace declash::cli {
 
+// What a test replaces: the clock, whether stderr is a terminal, the ticker thread, where log lines go.
+struct ProgressHooks {
+  std::function<std::chrono::steady_clock::time_point()> now;  // empty: steady_clock::now
+  int terminal = -1;                                           // -1: isatty(stderr); 0 or 1 forces it
+  bool ticker = true;                                          // false: only poll() advances time
+  std::function<void(const std::string&)> log;                 // empty: spdlog::info
+};
+
 class Progress {
  public:
-  Progress(std::string label, bool quiet);
+  Progress(std::string label, bool quiet, ProgressHooks hooks = {});
   ~Progress();
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -25,6 +34,8 @@ class Progress {
   void computed(std::int64_t frames);
   // Stops the ticker and ends the bar line (terminal) after the last update.
   void finish();
+  // What the ticker does each second: redraws a terminal bar, or logs when 30 s passed without a line.
+  void poll();
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -32,10 +43,13 @@ class Progress {
   void advance(Clock::time_point now);  // draws or logs when due; caller holds mutex_
   std::int64_t shown() const { return std::max(done_, computed_); }
   void tick();                                          // the ticker thread's loop
+  void poll_locked(Clock::time_point now);              // caller holds mutex_
+  Clock::time_point now() const { return hooks_.now ? hooks_.now() : Clock::now(); }
+  ProgressHooks hooks_;
   std::string label_;
   bool quiet_;
   bool terminal_;
-  Clock::time_point start_ = Clock::now();
+  Clock::time_point start_;
   Clock::time_point last_draw_{};
   std::int64_t done_ = 0;
   std::int64_t total_ = 0;

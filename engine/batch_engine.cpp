@@ -336,6 +336,7 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
       }
       // clean and invalid frames are otherwise never written
     }
+    if (on_batch) on_batch(count);
   }
   st.flush(m, rotations.data(), reference, stats, false);
   if (temporal) st.smooth(m, rotations, stats);

@@ -6,6 +6,7 @@
 // nothing. Results are bit-identical whatever n and B are (no lane ever sees another frame's data).
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 
@@ -59,6 +60,11 @@ class BatchEngine {
   const char* isa_name() const;
   // Off: every capsule pair-frame reaches the exact test (results are identical; for tests and perf).
   void set_broadphase_enabled(bool enabled);
+
+  // Called by repair() after each batch it has detected and queued, with that batch's frame count, so a
+  // caller can show progress inside one long call (method separate repairs a whole segment at once).
+  // Only counts: results never depend on it. Empty by default.
+  std::function<void(std::int64_t)> on_batch;
 
  private:
   struct State;

@@ -133,7 +133,9 @@ namespace {
 // Clips of one topology gathered into one dataset, in the order they are added.
 class DatasetBuilder {
  public:
+  explicit DatasetBuilder(const LengthUnit& unit) { layout_.unit = unit; }
   void add(BvhClip& clip, const std::string& clip_name) {
+    layout_.add(std::move(clip.text), clip.source);
     engine::MotionHeader& header = data_.header;
     if (header.clips.empty()) header.skeleton = clip.skeleton;
     offsets_differ_ = offsets_differ_ || clip.skeleton.joint_offset != header.skeleton.joint_offset;
@@ -146,6 +148,7 @@ class DatasetBuilder {
   }
   bool empty() const { return data_.header.clips.empty(); }
   const engine::SkeletonSpec& skeleton() const { return data_.header.skeleton; }
+  BvhSourceSet take_layout() { return std::move(layout_); }
   engine::MotionData finish() {
     if (offsets_differ_) data_.header.clip_joint_offset = std::move(offsets_);
     data_.frames.begin = 0;
@@ -155,6 +158,7 @@ class DatasetBuilder {
 
  private:
   engine::MotionData data_;
+  BvhSourceSet layout_;
   std::vector<float> offsets_;  // [K][J][3], kept only if some clip differs from the first
   bool offsets_differ_ = false;
 };
@@ -175,15 +179,16 @@ void note_height(const BvhClip& clip, BvhImportFacts* facts) {
 BvhClip facts_only(BvhClip&& clip) {
   clip.local_rotation = {};
   clip.root_translation = {};
+  clip.text = {};
   return std::move(clip);
 }
 
 }  // namespace
 
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                              std::vector<std::string>* warnings, BvhImportFacts* facts) {
+                              std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout) {
   if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
-  DatasetBuilder builder;
+  DatasetBuilder builder(unit);
   std::vector<std::string> mismatches;   // files whose topology differs from the first
   std::vector<BvhClip> infos;            // per-clip facts for the warnings, without their frames
   const bool skip = facts != nullptr && facts->skip_mismatched;
@@ -219,6 +224,7 @@ engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const Lengt
                                          "one dataset per topology, or --skip-mismatched to leave them out:" + list);
   }
   if (warnings != nullptr) summarise_warnings(infos, unit, *warnings);
+  if (layout != nullptr) *layout = builder.take_layout();
   return builder.finish();
 }
 
@@ -251,22 +257,25 @@ std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSour
     std::size_t k = 0;
     while (k < builders.size() && !topology_difference(builders[k].skeleton(), clip.skeleton).empty()) ++k;
     if (k == builders.size()) {
-      builders.emplace_back();
-      out.push_back({topology_name(clip.skeleton), {}, {}});
+      builders.emplace_back(unit);
+      out.push_back({topology_name(clip.skeleton), {}, {}, {}});
     }
     builders[k].add(clip, source.clip_name);
     out[k].files.push_back(source.file.string());
     note_height(clip, facts);
     infos.push_back(facts_only(std::move(clip)));
   }
-  for (std::size_t k = 0; k < builders.size(); ++k) out[k].data = builders[k].finish();
+  for (std::size_t k = 0; k < builders.size(); ++k) {
+    out[k].layout = builders[k].take_layout();
+    out[k].data = builders[k].finish();
+  }
   if (warnings != nullptr) summarise_warnings(infos, unit, *warnings);
   return out;
 }
 
 engine::MotionData import_bvh_paths(const std::vector<fs::path>& inputs, const LengthUnit& unit,
-                                    std::vector<std::string>* warnings, BvhImportFacts* facts) {
-  return import_bvh(collect_bvh_sources(inputs), unit, warnings, facts);
+                                    std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout) {
+  return import_bvh(collect_bvh_sources(inputs), unit, warnings, facts, layout);
 }
 
 }  // namespace declash::io

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/pipeline/memory_frames.hpp"
+#include "io/bvh_source.hpp"
 #include "io/unit.hpp"
 
 namespace declash::io {
@@ -39,13 +40,16 @@ struct BvhImportFacts {
 // Reads every source into one dataset, in order; clip k holds source k's frames. Throws io::Error
 // naming the file and line for malformed files, and listing the files whose topology differs from the
 // first (unless facts->skip_mismatched, which skips and lists them). Warnings (promoted roots,
-// implausible heights) are summarised over files into *warnings.
+// implausible heights) are summarised over files into *warnings. *layout, when given, receives every
+// clip's source text (/source/bvh), for an export in the files' own layout.
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                              std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr);
+                              std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr,
+                              BvhSourceSet* layout = nullptr);
 
 // collect_bvh_sources, then import_bvh.
 engine::MotionData import_bvh_paths(const std::vector<std::filesystem::path>& inputs, const LengthUnit& unit,
-                                    std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr);
+                                    std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr,
+                                    BvhSourceSet* layout = nullptr);
 
 // One dataset per topology: its name (root joint, joint count, hash of names and parents, e.g.
 // "Hips-31joints-1a2b3c4d", the same for the same topology), its data and the files in it.
@@ -53,6 +57,7 @@ struct BvhTopologyDataset {
   std::string name;
   engine::MotionData data;
   std::vector<std::string> files;
+  BvhSourceSet layout;  // the clips' source text (/source/bvh)
 };
 std::string topology_name(const engine::SkeletonSpec& skeleton);
 // Every source into the dataset of its topology, topologies in order of first appearance.

@@ -45,6 +45,7 @@ class Cursor {
   }
 
   int line() const { return line_; }
+  std::size_t position() const { return pos_; }
 
   // next token, crossing line ends; false at the end of the text
   bool next(std::string_view& token, int& token_line) {
@@ -167,6 +168,7 @@ class HierarchyParser {
     if (token == "}") fail(doc_.source, line, "unbalanced braces: '}' closes no joint");
     if (token == "ROOT") fail(doc_.source, line, "a second ROOT is not supported (one skeleton per file)");
     if (token != "MOTION") fail(doc_.source, line, "expected MOTION after the hierarchy, got " + quoted(token));
+    doc_.motion_offset = cursor_.position() - token.size();
     if (!cursor_.rest_of_line().empty()) fail(doc_.source, line, "expected nothing after MOTION on its line");
   }
 
@@ -308,6 +310,7 @@ void parse_motion(Cursor& cursor, BvhDocument& doc) {
       fail(doc.source, number, "expected 'Frames: N' with N a non-negative integer, got " + quoted(trim(line)));
   }
   header_line("Frame Time: seconds");
+  doc.values_offset = cursor.position();
   const std::string_view time_text = after_label(line, "Frame", "Time:");
   if (time_text.empty() || !parse_number(time_text, doc.frame_time))
     fail(doc.source, number, "expected 'Frame Time: seconds', got " + quoted(trim(line)));
@@ -529,7 +532,27 @@ BvhClip read_bvh(const std::filesystem::path& file, const LengthUnit& unit, std:
   if (std::filesystem::is_directory(file, ec))
     throw Error(ErrorKind::missing_input, file.string() + ": is a folder, expected a .bvh file");
   const std::string text = read_text_file(file);
-  return convert_bvh(parse_bvh(text, file.string()), unit, warnings);
+  const BvhDocument doc = parse_bvh(text, file.string());
+  BvhClip clip = convert_bvh(doc, unit, warnings);
+  clip.text = source_text(text, doc);
+  return clip;
+}
+
+BvhSourceText source_text(std::string_view text, const BvhDocument& doc) {
+  BvhSourceText out;
+  out.hierarchy = std::string(text.substr(0, doc.motion_offset));
+  out.motion_header = std::string(text.substr(doc.motion_offset, doc.values_offset - doc.motion_offset));
+  out.frame_lines.reserve(static_cast<std::size_t>(doc.num_frames));
+  std::size_t pos = doc.values_offset;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(pos, end - pos);
+    // the parser's rule: a line with no token (blank, or only a '\r') carries no frame
+    if (!trim(line).empty()) out.frame_lines.emplace_back(line);
+    pos = end + 1;
+  }
+  return out;
 }
 
 
@@ -574,6 +597,7 @@ BvhClip convert_bvh(const BvhDocument& doc, const LengthUnit& unit, std::vector<
   }
   for (std::size_t j = 0; j < first; ++j) clip.dropped_joints.push_back(doc.joints[j].name);
   if (mover >= 0) clip.promoted_root = doc.joints[first].name;
+  clip.first_joint = first;
 
   // the static ancestors' transform world_from_above (identity without promotion)
   Eigen::Quaterniond above_rotation = Eigen::Quaterniond::Identity();
@@ -582,6 +606,9 @@ BvhClip convert_bvh(const BvhDocument& doc, const LengthUnit& unit, std::vector<
     above_translation += above_rotation * translation_at(doc, cols, j, 0);
     above_rotation = above_rotation * rotation_at(doc, cols[j], 0);
   }
+
+  clip.folded_rotation = above_rotation;
+  clip.folded_translation = above_translation;
 
   // offsets: constant position channels of non-root joints replace their OFFSET
   spec.joint_offset.resize(3 * n);

@@ -13,6 +13,7 @@
 //   into its per-frame rotation and translation; any other moving position channel is refused.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -47,7 +48,20 @@ struct BvhDocument {
   std::int64_t num_frames = 0;     // frames present (equal to the "Frames:" line, checked)
   std::vector<double> values;      // [num_frames][num_channels], file units and degrees
   int first_frame_line = 0;        // line of the first frame's values
+  std::size_t motion_offset = 0;   // byte offset of the MOTION keyword: the hierarchy is the text before it
+  std::size_t values_offset = 0;   // byte offset just past the "Frame Time:" line: the frame lines follow
 };
+
+// The file's own text, kept so an export can restore the layout exactly (io/bvh_source.hpp):
+// hierarchy + motion_header + each frame line followed by '\n' is the file again, less blank lines.
+struct BvhSourceText {
+  std::string hierarchy;                 // from the start (a byte order mark included) up to MOTION
+  std::string motion_header;             // "MOTION" through the "Frame Time:" line and its line end
+  std::vector<std::string> frame_lines;  // each frame's line as written, without its '\n' (a '\r' kept)
+};
+
+// Cuts a parsed file's text into its BvhSourceText (the lines with at least one value are the frames).
+BvhSourceText source_text(std::string_view text, const BvhDocument& doc);
 
 // Parses BVH text (CRLF or LF, optional UTF-8 BOM, tabs or spaces). Throws io::Error(bad_data) naming
 // source, the line and what was expected: missing MOTION, unbalanced braces, bad channel counts or
@@ -66,6 +80,11 @@ struct BvhClip {
   std::string promoted_root;            // joint made the stored root, or empty
   std::vector<std::string> dropped_joints;  // the static ancestors folded into it
   double height = 0.0;                  // largest extent of the first frame's joint positions, meters
+  // how the stored root relates to the file's joints (for writing frames back in the file's layout)
+  std::size_t first_joint = 0;          // file joint that is stored joint 0 (> 0 after a promotion)
+  Eigen::Quaterniond folded_rotation = Eigen::Quaterniond::Identity();  // the dropped ancestors' transform,
+  Eigen::Vector3d folded_translation = Eigen::Vector3d::Zero();         // file units
+  BvhSourceText text;                   // filled by read_bvh only
 };
 
 // Plausible body heights for the unit warning, meters.

@@ -20,4 +20,10 @@ Eigen::Quaterniond compose_euler_degrees(const Axis* axes, const double* degrees
 // q need not be exactly unit (it is normalised). At gimbal lock (y = +-90) x is set to 0.
 Eigen::Vector3d decompose_zyx_degrees(const Eigen::Quaterniond& q);
 
+// Angles for three distinct axes (any of the six orders) with R(q) = R(axes[0], a0) R(axes[1], a1)
+// R(axes[2], a2), chosen among the two solutions and their 360-degree turns as the one nearest `near`
+// (a neighbouring frame's or the file's own values), so a rewritten channel does not jump. q need not
+// be unit. At gimbal lock only a sum or difference of a0 and a2 is defined; a2 is then kept nearest.
+Eigen::Vector3d decompose_euler_degrees(const Eigen::Quaterniond& q, const Axis axes[3], const Eigen::Vector3d& near);
+
 }  // namespace declash::io

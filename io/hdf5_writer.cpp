@@ -489,6 +489,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& head
   try {
     impl.create_file();
     impl.write_new_layout();
+    if (options.write_extra) options.write_extra(impl.file.get(), impl.gcpl.get(), impl.dcpl.get(), path);
     if (impl.writes_stats()) impl.create_stat_columns();
   } catch (...) {
     impl.abandon();  // the destructor does not run for a constructor that throws

@@ -4,11 +4,13 @@
 // or killed run never leaves a file under the final name. Object time tracking is off and every write
 // happens in the same order for the same input, so identical content gives identical bytes.
 
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "engine/pipeline/frame_io.hpp"
 #include "engine/pipeline/run_summary.hpp"
+#include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/quat_order.hpp"
 
@@ -26,6 +28,9 @@ struct WriteOptions {
   FrameLayout layout;
   std::string command;     // "generate", "import", "check", "repair": recorded in /provenance
   std::string input_name;  // input file name recorded in /provenance (empty for generate)
+  // A new file only: writes more objects (an importer's /source group) into the open file, given the
+  // file and the group and dataset creation property lists (no time stamps, so the bytes stay the same).
+  std::function<void(h5::Id file, h5::Id gcpl, h5::Id dcpl, const std::string& path)> write_extra;
 };
 
 class Hdf5Writer final : public engine::FrameSink {

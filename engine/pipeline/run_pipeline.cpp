@@ -137,7 +137,18 @@ class ShardRunner {
     }
     std::vector<std::int64_t>& ignored = scratch_hits_[tbb::this_task_arena::current_thread_index()];
     ignored.resize(slot.hits_after.size());
+    // progress while the segment repairs: its core frames, spread over the batches as they are scanned
+    std::int64_t scanned = 0, reported = 0;
+    const std::int64_t core = has_core ? core_last - core_first : 0;
+    if (options_.frames_computed && core > 0)
+      engine.on_batch = [&](std::int64_t frames) {
+        scanned += frames;
+        const std::int64_t due = scanned * core / n;
+        if (due > reported) options_.frames_computed(due - reported);
+        reported = std::max(reported, due);
+      };
     engine.repair(skel, rotations, stats, ignored, ignored);
+    engine.on_batch = nullptr;
     if (has_core) engine.check(skel, core_rotations(), scratch, slot.hits_after);
   }
 
