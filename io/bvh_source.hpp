@@ -11,7 +11,8 @@
 //   clip_hierarchy int32 [K]   which hierarchy clip k was read with
 //   motion_header  string [K]  "MOTION" through the "Frame Time:" line, with its line ends
 //   file           string [K]  the BVH file clip k came from, as given to import
-//   frame_line     string [N]  each frame's line of values as written, in the file's frame order
+//   frame_text     uint8 [B]   every frame's line of values as written, each ended by '\n' (a '\r' kept),
+//                              in the file's frame order: N lines; deflated, as the values are most of a file
 //   attributes: unit (as given to import), meters_per_unit (float64)
 
 #include <cstdint>
