@@ -363,5 +363,18 @@ TEST_F(Messages, ProgressMovesInsideOneLongShard) {
   EXPECT_NE(r.err.find("repair: 100% (600 of 600 frames"), std::string::npos) << r.err;
 }
 
+TEST_F(Messages, SeparateRepairProgressMovesInsideOneLongShard) {
+  // method separate repairs a shard's clip segment in one call (its temporal falloff needs the
+  // neighbours): the batches it scans report their share of the shard's frames, so the log passes
+  // every 10 % although the writer reports once
+  const ProcessResult r = declash({"repair", file("in.h5"), "-o", file("slow_separate.h5"), "--batch-frames", "16",
+                                   "--shard-frames", "100000"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t lines = count_of(r.err, "declash: info: repair: ");
+  EXPECT_GE(lines, 9u) << r.err;
+  EXPECT_LE(lines, 11u) << r.err;
+  EXPECT_NE(r.err.find("repair: 100% (600 of 600 frames"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace declash
