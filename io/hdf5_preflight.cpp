@@ -20,6 +20,7 @@
 
 #include "io/error.hpp"
 #include "io/hdf5_metadata_walk.hpp"
+#include "io/stats_reader.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/input_guard.hpp"
 
@@ -116,8 +117,11 @@ std::int64_t mapped_bytes() {
     if (const FaultHook fault = guard.preflight_fault.load()) fault();
     // closed again before reporting: libhdf5 frees what it parsed, which is where heap corruption it
     // caused while parsing is detected (glibc aborts in free)
-    Hdf5Reader reader(path);
-    walk_input_metadata(reader, scope == PreflightScope::reader_and_copies);
+    // a check --frames-out file has no /frames: then the statistics reader alone validates what it holds
+    if (scope != PreflightScope::statistics || read_stored_stats(path).has_frames) {
+      Hdf5Reader reader(path);
+      walk_input_metadata(reader, scope == PreflightScope::reader_and_copies);
+    }
   } catch (const Error& e) {
     report = {Outcome::error, static_cast<int>(e.kind()), e.what()};
   } catch (const std::bad_alloc&) {

@@ -33,6 +33,7 @@ namespace declash::io {
 enum class PreflightScope {
   reader,             // header and frames only (check, info, export, compare)
   reader_and_copies,  // also every object a derived file copies (repair, check --frames-out)
+  statistics,         // /stats, /masks, skeleton and clips (io/stats_reader.hpp), and the frames if any (report)
 };
 
 struct PreflightLimits {

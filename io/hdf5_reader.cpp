@@ -471,6 +471,23 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   read_clips(v, header);
 }
 
+engine::MotionHeader read_header_without_frames(const std::string& path, std::int64_t num_frames) {
+  const h5::LibraryScope library;
+  const ParsingInput parsing(path, true);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorKind::missing_input, path + ": no such file");
+  const Handle file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
+                                       "cannot open the HDF5 file (truncated or corrupt)");
+  const Validator v(path, file.get(), static_cast<std::uint64_t>(std::filesystem::file_size(path, ec)));
+  Hdf5Reader::Impl ignored;
+  read_root_attributes(v, ignored);
+  engine::MotionHeader header;
+  read_skeleton(v, header.skeleton);
+  header.num_frames = num_frames;
+  read_clips(v, header);
+  return header;
+}
+
 Hdf5Reader::~Hdf5Reader() {
   const h5::LibraryScope library;
   impl_.reset();

@@ -59,4 +59,8 @@ class Hdf5Reader final : public engine::FrameSource {
   std::unique_ptr<Impl> impl_;
 };
 
+// The skeleton and clip table of a file that has no /frames (a check --frames-out statistics file),
+// validated as the constructor validates them; N is the caller's (the length of /stats/frames).
+engine::MotionHeader read_header_without_frames(const std::string& path, std::int64_t num_frames);
+
 }  // namespace declash::io

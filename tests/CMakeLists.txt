@@ -60,3 +60,21 @@ if(TARGET declash)
     target_compile_definitions(reliability_tests PRIVATE DECLASH_EXE="${DECLASH_TEST_EXE}")
   endif()
 endif()
+if(TARGET declash_report)
+  declash_test_suite(report declash_report)
+endif()
+if(TARGET declash)
+  # declash report end to end: its numbers against /stats read with h5py, and its pages in headless
+  # Chromium (tests/report/report_page_test.py; exit 77, skipped, when h5py or Chromium is absent)
+  find_program(DECLASH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT DECLASH_SYSTEM_PYTHON)
+    find_program(DECLASH_SYSTEM_PYTHON python3)
+  endif()
+  foreach(part numbers browser)
+    add_test(NAME report.${part}
+             COMMAND ${DECLASH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/report_page_test.py ${part}
+                     ${PROJECT_BINARY_DIR}/report_tests/${part})
+    set_tests_properties(report.${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                         ENVIRONMENT "DECLASH_EXE=${DECLASH_TEST_EXE}")
+  endforeach()
+endif()

@@ -1,0 +1,164 @@
+#include "io/stats_reader.hpp"
+
+#include <hdf5.h>
+
+#include "io/hdf5_handle.hpp"
+#include "io/hdf5_reader.hpp"
+#include "io/hdf5_strings.hpp"
+
+namespace declash::io {
+namespace {
+
+using h5::Handle;
+
+// one file's datasets, each checked for class and length before it is read
+class StatsFile {
+ public:
+  explicit StatsFile(const std::string& path) : path_(path) {
+    file_ = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
+                             "cannot open the HDF5 file (truncated or corrupt)");
+  }
+
+  bool exists(const std::string& object) const {
+    std::size_t slash = 0;
+    while ((slash = object.find('/', slash + 1)) != std::string::npos)
+      if (H5Lexists(file_.get(), object.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
+    return H5Lexists(file_.get(), object.c_str(), H5P_DEFAULT) > 0;
+  }
+
+  // the length of a one-dimensional dataset (or -1 when it is absent)
+  std::int64_t length(const std::string& object) const {
+    if (!exists(object)) return -1;
+    const Handle dataset = open(object);
+    return extent(dataset.get(), object);
+  }
+
+  template <class T>
+  std::vector<T> column(const std::string& object, hid_t memory_type, H5T_class_t value_class, std::int64_t expected) const {
+    if (!exists(object)) fail(object, "missing (a check --frames-out or repair output has it)");
+    const Handle dataset = open(object);
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(object), "no datatype");
+    const std::int64_t n = extent(dataset.get(), object);
+    if (H5Tget_class(type.get()) != value_class)
+      fail(object, std::string("expected ") + (value_class == H5T_FLOAT ? "a float" : "an integer") + " dataset");
+    if (expected >= 0 && n != expected)
+      fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
+    std::vector<T> values(static_cast<std::size_t>(n));
+    if (n > 0)
+      h5::check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), ErrorKind::bad_data,
+                where(object), "cannot read");
+    return values;
+  }
+
+  std::vector<std::string> strings(const std::string& object, std::int64_t expected) const {
+    if (!exists(object)) fail(object, "missing");
+    const Handle dataset = open(object);
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(object), "no datatype");
+    if (!h5::is_string_type(type.get())) fail(object, "expected a string dataset");
+    const std::int64_t n = extent(dataset.get(), object);
+    if (expected >= 0 && n != expected)
+      fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
+    return h5::read_string_dataset(dataset.get(), ErrorKind::bad_data, where(object));
+  }
+
+  std::int64_t integer_attribute(const std::string& object, const char* name) const {
+    if (!exists(object) || H5Aexists_by_name(file_.get(), object.c_str(), name, H5P_DEFAULT) <= 0) return 0;
+    const Handle attribute = h5::check_handle(H5Aopen_by_name(file_.get(), object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT),
+                                              ErrorKind::bad_data, where(object) + "@" + name, "cannot open");
+    long long value = 0;
+    h5::check(H5Aread(attribute.get(), H5T_NATIVE_LLONG, &value), ErrorKind::bad_data, where(object) + "@" + name,
+              "cannot read");
+    return value;
+  }
+
+  [[noreturn]] void fail(const std::string& object, const std::string& what) const {
+    throw Error(ErrorKind::bad_data, where(object) + ": " + what);
+  }
+
+ private:
+  std::string where(const std::string& object) const { return path_ + ":" + object; }
+  Handle open(const std::string& object) const {
+    return h5::check_handle(H5Dopen2(file_.get(), object.c_str(), H5P_DEFAULT), ErrorKind::bad_data, where(object),
+                            "cannot open the dataset");
+  }
+  std::int64_t extent(hid_t dataset, const std::string& object) const {
+    const Handle space = h5::check_handle(H5Dget_space(dataset), ErrorKind::bad_data, where(object), "no dataspace");
+    if (H5Sget_simple_extent_ndims(space.get()) != 1) fail(object, "expected a one-dimensional dataset");
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+    return static_cast<std::int64_t>(n);
+  }
+
+  std::string path_;
+  Handle file_;
+};
+
+}  // namespace
+
+StoredStats read_stored_stats(const std::string& path) {
+  StoredStats s;
+  {
+    const h5::LibraryScope library;
+    const StatsFile f(path);
+    s.has_frames = f.exists("/frames/local_rotation");
+    const std::int64_t n = f.length("/stats/frames/status");
+    if (n < 0) f.fail("/stats/frames/status", "missing: not a check --frames-out or repair output (run one of them first)");
+    auto floats = [&](const char* name, std::int64_t count) {
+      return f.column<float>(name, H5T_NATIVE_FLOAT, H5T_FLOAT, count);
+    };
+    s.frames.energy_before = floats("/stats/frames/energy_before", n);
+    s.frames.energy_after = floats("/stats/frames/energy_after", n);
+    s.frames.penetration_before = floats("/stats/frames/penetration_before", n);
+    s.frames.penetration_after = floats("/stats/frames/penetration_after", n);
+    s.frames.rotation_change = floats("/stats/frames/rotation_change", n);
+    s.frames.status = f.column<std::uint8_t>("/stats/frames/status", H5T_NATIVE_UINT8, H5T_INTEGER, n);
+    for (std::size_t i = 0; i < s.frames.status.size(); ++i)
+      if (s.frames.status[i] >= engine::kFrameStatusCount)
+        f.fail("/stats/frames/status", "frame " + std::to_string(i) + ": status " + std::to_string(s.frames.status[i]) +
+                                           " is not one of the " + std::to_string(engine::kFrameStatusCount) + " statuses");
+
+    const std::int64_t k = f.length("/clips/name");
+    auto ints = [&](const std::string& name, std::int64_t count) {
+      return f.column<std::int64_t>(name, H5T_NATIVE_INT64, H5T_INTEGER, count);
+    };
+    s.clips.frames = ints("/stats/clips/frames", k);
+    s.clips.colliding_before = ints("/stats/clips/colliding_before", k);
+    s.clips.colliding_after = ints("/stats/clips/colliding_after", k);
+    for (int st = 0; st < engine::kFrameStatusCount; ++st)
+      s.clips.status_count[static_cast<std::size_t>(st)] =
+          ints(std::string("/stats/clips/") + engine::status_name(static_cast<engine::FrameStatus>(st)), k);
+    s.clips.energy_before = f.column<double>("/stats/clips/energy_before", H5T_NATIVE_DOUBLE, H5T_FLOAT, k);
+    s.clips.energy_after = f.column<double>("/stats/clips/energy_after", H5T_NATIVE_DOUBLE, H5T_FLOAT, k);
+    s.clips.max_penetration_before = floats("/stats/clips/max_penetration_before", k);
+    s.clips.max_penetration_after = floats("/stats/clips/max_penetration_after", k);
+
+    s.pairs.name = f.strings("/stats/pairs/name", -1);
+    const auto p = static_cast<std::int64_t>(s.pairs.name.size());
+    const std::vector<std::string> kinds = f.strings("/stats/pairs/kind", p);
+    for (std::size_t i = 0; i < kinds.size(); ++i) {
+      if (kinds[i] != "sphere" && kinds[i] != "capsule")
+        f.fail("/stats/pairs/kind", "pair " + std::to_string(i) + ": expected \"sphere\" or \"capsule\", got \"" + kinds[i] + "\"");
+      s.pairs.capsule.push_back(kinds[i] == "capsule" ? 1 : 0);
+    }
+    s.pairs.a = f.column<std::int32_t>("/stats/pairs/a", H5T_NATIVE_INT32, H5T_INTEGER, p);
+    s.pairs.b = f.column<std::int32_t>("/stats/pairs/b", H5T_NATIVE_INT32, H5T_INTEGER, p);
+    s.pairs.frames_before = ints("/stats/pairs/frames_before", p);
+    s.pairs.frames_after = ints("/stats/pairs/frames_after", p);
+    if (f.exists("/stats/pairs/rest_excluded")) s.pairs.rest_excluded = f.strings("/stats/pairs/rest_excluded", -1);
+    s.pairs.broadphase_tested = f.integer_attribute("/stats/pairs", "broadphase_tested");
+    s.pairs.broadphase_culled = f.integer_attribute("/stats/pairs", "broadphase_culled");
+    const char* masks[] = {"/masks/clean", "/masks/repaired", "/masks/unresolved"};
+    for (std::size_t m = 0; m < 3; ++m)
+      if (f.exists(masks[m])) s.masks[m] = f.strings(masks[m], -1);
+  }
+  // the skeleton and clip table, validated as every command validates them
+  s.header = read_header_without_frames(path, static_cast<std::int64_t>(s.frames.status.size()));
+  const auto joints = static_cast<std::int32_t>(s.header.num_joints());
+  for (std::size_t i = 0; i < s.pairs.a.size(); ++i)
+    if (s.pairs.a[i] < 0 || s.pairs.a[i] >= joints || s.pairs.b[i] < 0 || s.pairs.b[i] >= joints)
+      throw Error(ErrorKind::bad_data, path + ":/stats/pairs/a: pair " + std::to_string(i) + " (" + s.pairs.name[i] +
+                                           ") names a joint outside [0, " + std::to_string(joints) + ")");
+  return s;
+}
+
+}  // namespace declash::io

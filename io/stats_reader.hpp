@@ -1,0 +1,53 @@
+#pragma once
+// Reads the statistics a check (--frames-out) or repair wrote (README, "File format"): /stats/frames,
+// /stats/clips, /stats/pairs and /masks, as plain columns for the HTML report. Every column is checked
+// for its class and length (N frames, K clips, P pairs); a missing or mis-shaped one is bad data naming
+// the file and the dataset.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/frame_stats.hpp"
+#include "engine/pipeline/motion.hpp"
+
+namespace declash::io {
+
+struct FrameStatsColumns {  // [N] each
+  std::vector<float> energy_before, energy_after;            // m^2
+  std::vector<float> penetration_before, penetration_after;  // deepest, m
+  std::vector<float> rotation_change;                        // rad
+  std::vector<std::uint8_t> status;                          // engine::FrameStatus values
+};
+
+struct ClipStatsColumns {  // [K] each
+  std::vector<std::int64_t> frames, colliding_before, colliding_after;
+  std::array<std::vector<std::int64_t>, engine::kFrameStatusCount> status_count;  // by FrameStatus
+  std::vector<double> energy_before, energy_after;                               // m^2
+  std::vector<float> max_penetration_before, max_penetration_after;              // m
+};
+
+struct PairStatsColumns {  // [P] each
+  std::vector<std::string> name;
+  std::vector<std::uint8_t> capsule;  // 1: bones a, b (child joints); 0: joint spheres a, b
+  std::vector<std::int32_t> a, b;
+  std::vector<std::int64_t> frames_before, frames_after;
+  std::vector<std::string> rest_excluded;
+  std::int64_t broadphase_tested = 0, broadphase_culled = 0;
+};
+
+struct StoredStats {
+  engine::MotionHeader header;  // skeleton and clips; num_frames = N of /stats/frames
+  bool has_frames = false;      // false for a check --frames-out file (statistics only)
+  FrameStatsColumns frames;
+  ClipStatsColumns clips;
+  PairStatsColumns pairs;
+  std::array<std::vector<std::string>, 3> masks;  // /masks/clean, /masks/repaired, /masks/unresolved
+};
+
+// Everything above from the file at path. Throws io::Error (bad_data) naming the dataset when a column
+// is missing or has the wrong class or length; missing_input when the file cannot be read.
+StoredStats read_stored_stats(const std::string& path);
+
+}  // namespace declash::io

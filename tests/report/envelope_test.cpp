@@ -1,0 +1,54 @@
+// report/envelope.hpp against a brute force: every frame lands in exactly one bucket, and each bucket's
+// min and max (and status mask) are those of its frames.
+#include "report/envelope.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+namespace declash::report {
+namespace {
+
+TEST(Envelope, BucketsPartitionTheFramesAndKeepEachExtreme) {
+  std::mt19937 rng(17);
+  for (const int n : {1, 2, 7, 239, 240, 241, 1000, 4801}) {
+    for (const int buckets : {1, 3, 240}) {
+      SCOPED_TRACE(testing::Message() << "n " << n << ", buckets " << buckets);
+      std::vector<float> values(static_cast<std::size_t>(n));
+      std::vector<std::uint8_t> status(values.size());
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        values[i] = std::uniform_real_distribution<float>(0.0f, 1.0f)(rng);
+        status[i] = static_cast<std::uint8_t>(rng() % 6);
+      }
+      values[values.size() / 2] = 5.0f;  // a one-frame spike must survive any downsampling
+      const std::vector<EnvelopeBucket> e = min_max_envelope(values, buckets);
+      const std::vector<std::uint8_t> masks = status_masks(status, buckets);
+      ASSERT_EQ(e.size(), static_cast<std::size_t>(std::min(n, buckets)));
+      ASSERT_EQ(masks.size(), e.size());
+      std::int64_t next = 0;
+      float top = 0.0f;
+      for (std::size_t b = 0; b < e.size(); ++b) {
+        EXPECT_EQ(e[b].first, next);
+        ASSERT_GT(e[b].end, e[b].first);
+        float lo = values[static_cast<std::size_t>(e[b].first)], hi = lo;
+        std::uint8_t mask = 0;
+        for (std::int64_t f = e[b].first; f < e[b].end; ++f) {
+          lo = std::min(lo, values[static_cast<std::size_t>(f)]);
+          hi = std::max(hi, values[static_cast<std::size_t>(f)]);
+          mask = static_cast<std::uint8_t>(mask | (1u << status[static_cast<std::size_t>(f)]));
+        }
+        EXPECT_EQ(e[b].min, lo);
+        EXPECT_EQ(e[b].max, hi);
+        EXPECT_EQ(masks[b], mask);
+        top = std::max(top, e[b].max);
+        next = e[b].end;
+      }
+      EXPECT_EQ(next, n);
+      EXPECT_EQ(top, 5.0f);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace declash::report

@@ -1,0 +1,49 @@
+// report/svg.hpp and report/text_format.hpp: the text the page is built from (coordinates, ticks,
+// escaping), hand-computed.
+#include "report/svg.hpp"
+
+#include <gtest/gtest.h>
+
+#include "report/text_format.hpp"
+
+namespace declash::report {
+namespace {
+
+TEST(Svg, CoordinatesHaveOneDecimalAndNoNegativeZero) {
+  EXPECT_EQ(px(12.0), "12");
+  EXPECT_EQ(px(12.34), "12.3");
+  EXPECT_EQ(px(-0.04), "0");
+  EXPECT_EQ(px(-1.26), "-1.3");
+}
+
+TEST(Svg, TicksAreRoundAndWithinTheRange) {
+  EXPECT_EQ(ticks(0.0, 10.0, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
+  EXPECT_EQ(ticks(0.0, 3.2, 3), (std::vector<double>{0, 1, 2, 3}));
+  const std::vector<double> t = ticks(0.0, 0.047, 4);
+  ASSERT_FALSE(t.empty());
+  EXPECT_LE(t.back(), 0.047 + 1e-12);
+  EXPECT_EQ(tick_text(2000.0), "2,000");
+  EXPECT_EQ(tick_text(0.5), "0.5");
+}
+
+TEST(TextFormat, EscapesMarkupFromFiles) {
+  EXPECT_EQ(html_escape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
+  EXPECT_EQ(with_commas(22097), "22,097");
+  EXPECT_EQ(with_commas(-1234567), "-1,234,567");
+  EXPECT_EQ(percent_text(1, 3), "33.33 %");
+  EXPECT_EQ(percent_text(0, 0), "0.00 %");
+  EXPECT_EQ(length_text(0.0322), "3.22 cm");
+  EXPECT_EQ(length_text(0.000412), "0.412 mm");
+}
+
+TEST(Svg, LabelsAndTextAreEscaped) {
+  Svg svg(10, 10, "clip <1>");
+  svg.text(1, 2, "a&b");
+  const std::string s = svg.str();
+  EXPECT_NE(s.find("aria-label=\"clip &lt;1&gt;\""), std::string::npos);
+  EXPECT_NE(s.find(">a&amp;b</text>"), std::string::npos);
+  EXPECT_EQ(s.find("<1>"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace declash::report
