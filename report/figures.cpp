@@ -79,6 +79,13 @@ View fit_view(const ReportModel& m, int horizontal, double x0, double y0, double
   view.up = m.up_sign;
   double lo_h = 0, hi_h = 0, lo_v = 0, hi_v = 0;
   const double margin = m.joint_radius.empty() ? 0.0 : static_cast<double>(*std::max_element(m.joint_radius.begin(), m.joint_radius.end()));
+  // both views share the wider of the two horizontal extents, so front and side have one scale
+  for (std::size_t j = 0; j < m.joint_name.size(); ++j)
+    for (const int axis : {m.front_axis, m.side_axis}) {
+      const double a = static_cast<double>(m.rest_position[3 * j + at(axis)]);
+      lo_h = std::min(lo_h, a), hi_h = std::max(hi_h, a);
+    }
+  lo_h = std::min(lo_h, -hi_h), hi_h = std::max(hi_h, -lo_h);  // centred on the root
   for (std::size_t j = 0; j < m.joint_name.size(); ++j) {
     const double a = static_cast<double>(m.rest_position[3 * j + at(horizontal)]);
     const double b = static_cast<double>(m.up_sign * m.rest_position[3 * j + at(m.up_axis)]);

@@ -95,19 +95,22 @@ void add_headline(ReportModel& m, const io::StoredStats& s, const io::Provenance
   if (const io::ProvenanceAttribute* a = provenance.find("input_checksum")) add("input_checksum", "input checksum", a->text, a->text);
 }
 
-// the drawing planes: up is the rest pose's longest axis, pointing away from the longer (leg) side unless
-// the body lies almost entirely on one side of the root; front is the wider of the two others
+// the drawing planes: up is the axis the bones run along most (legs and spine outweigh outstretched arms
+// in a T-pose), pointing away from the longer (leg) side unless the body lies almost entirely on one side
+// of the root; front is the wider of the two others
 void choose_axes(ReportModel& m) {
-  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, along[3] = {0, 0, 0};
   const std::size_t joints = m.joint_name.size();
+  const std::vector<float>& x = m.rest_position;
   for (std::size_t j = 0; j < joints; ++j)
-    for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], m.rest_position[3 * j + static_cast<std::size_t>(c)]);
-      hi[c] = std::max(hi[c], m.rest_position[3 * j + static_cast<std::size_t>(c)]);
+    for (std::size_t c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], x[3 * j + c]);
+      hi[c] = std::max(hi[c], x[3 * j + c]);
+      if (m.joint_parent[j] >= 0) along[c] += std::fabs(x[3 * j + c] - x[3 * at(m.joint_parent[j]) + c]);
     }
   int up = 0;
   for (int c = 1; c < 3; ++c)
-    if (hi[c] - lo[c] > hi[up] - lo[up]) up = c;
+    if (along[c] > along[up]) up = c;
   const float below = -lo[up], above = hi[up];
   if (below < 0.1f * above) m.up_sign = 1.0f;
   else if (above < 0.1f * below) m.up_sign = -1.0f;
@@ -203,30 +206,38 @@ void check_same_motion(const engine::MotionHeader& file, const engine::MotionHea
                         std::to_string(file.clips.size()) + ")");
 }
 
-// deepest frames, deepest first, at most one per 30 frames of a clip (else one collision fills the page),
-// relaxed to any frame when fewer would be left
+// deepest frames, deepest first: one per colliding stretch (a run of colliding frames) first, then at most
+// one per 30 frames, then any, so that one long collision does not fill the page
 std::vector<std::int64_t> pick_deepest(const io::FrameStatsColumns& f, int wanted) {
-  std::vector<std::int64_t> colliding;
+  std::vector<std::int64_t> colliding, run;  // run: which stretch each colliding frame belongs to
   for (std::size_t i = 0; i < f.status.size(); ++i)
-    if (f.penetration_before[i] > 0.0f) colliding.push_back(static_cast<std::int64_t>(i));
-  auto deeper = [&](std::int64_t a, std::int64_t b) {
-    const float pa = f.penetration_before[at(a)], pb = f.penetration_before[at(b)];
+    if (f.penetration_before[i] > 0.0f) {
+      const bool joins = !colliding.empty() && colliding.back() == static_cast<std::int64_t>(i) - 1;
+      run.push_back(joins ? run.back() : static_cast<std::int64_t>(run.size()));
+      colliding.push_back(static_cast<std::int64_t>(i));
+    }
+  std::vector<std::size_t> order(colliding.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto deeper = [&](std::size_t a, std::size_t b) {
+    const float pa = f.penetration_before[at(colliding[a])], pb = f.penetration_before[at(colliding[b])];
     return pa != pb ? pa > pb : a < b;
   };
-  std::vector<std::int64_t> picked;
-  for (const std::int64_t spacing : {std::int64_t{30}, std::int64_t{1}}) {
-    // a bounded candidate list: the deepest few thousand frames are enough to choose from
-    const std::size_t keep = std::min<std::size_t>(colliding.size(), 4096);
-    std::partial_sort(colliding.begin(), colliding.begin() + static_cast<std::ptrdiff_t>(keep), colliding.end(), deeper);
-    for (std::size_t i = 0; i < keep && static_cast<int>(picked.size()) < wanted; ++i) {
-      const std::int64_t c = colliding[i];
-      const bool near = std::any_of(picked.begin(), picked.end(), [&](std::int64_t p) { return std::llabs(p - c) < spacing; });
+  std::sort(order.begin(), order.end(), deeper);
+  std::vector<std::size_t> picked;
+  for (const std::int64_t spacing : {std::int64_t{-1}, std::int64_t{30}, std::int64_t{1}}) {
+    for (std::size_t i = 0; i < order.size() && static_cast<int>(picked.size()) < wanted; ++i) {
+      const std::size_t c = order[i];
+      const bool near = std::any_of(picked.begin(), picked.end(), [&](std::size_t p) {
+        return spacing < 0 ? run[p] == run[c] : std::llabs(colliding[p] - colliding[c]) < spacing;
+      });
       if (!near) picked.push_back(c);
     }
     if (static_cast<int>(picked.size()) >= wanted) break;
   }
   std::sort(picked.begin(), picked.end(), deeper);
-  return picked;
+  std::vector<std::int64_t> frames;
+  for (const std::size_t p : picked) frames.push_back(colliding[p]);
+  return frames;
 }
 
 Histogram histogram(const std::vector<std::vector<double>>& series, const std::vector<std::string>& names, double lo,

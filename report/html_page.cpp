@@ -22,7 +22,7 @@ nav a{margin-right:12px}.note{color:#a33}.fig{display:block;margin:6px 0}.pose{d
 .cap.hit{stroke:#f66;stroke-opacity:.8}.cap.hit2{stroke:#c00;stroke-opacity:.9}
 .sph{fill:#9ab;fill-opacity:.5}.sph.hit{fill:#f66;fill-opacity:.8}.sph.hit2{fill:#c00;fill-opacity:.9}
 .stick{stroke:#234;stroke-width:1}.deep{display:inline-block;border:1px solid #ddd;margin:4px;padding:4px;vertical-align:top}
-.deep p{margin:2px 0;font-size:12px}.scroll{max-height:520px;overflow:auto}
+.deep p{margin:2px 0;font-size:12px}#clip-table td:nth-last-child(2){white-space:nowrap}.scroll{max-height:520px;overflow:auto}
 </style>)";
 
 // sorts the clip table by the clicked column: numbers by data-v, text otherwise; a second click reverses
@@ -93,7 +93,8 @@ void pairs_section(std::string& out, const ReportModel& m) {
 
 void deepest_section(std::string& out, const ReportModel& m) {
   out += "<section id=\"deepest\"><h2>Deepest frames</h2><p>The " + std::to_string(m.deepest.size()) +
-         " deepest frames (at most one per 30 frames of a clip while there are enough), front and side, drawn in "
+         " deepest frames (one per stretch of colliding frames while there are enough, then at most one per 30 "
+         "frames), front and side, drawn in "
          "the root's frame (its rotation removed): capsules and spheres grey, the penetrating pairs red, the deepest "
          "of them dark red.</p>";
   if (m.deepest.empty()) out += "<p>No frame collides.</p>";

@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libtbb-dev libhdf5-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   python3-h5py python3-numpy hdf5-tools
+  chromium
   clang libclang-rt-14-dev
 )
 sudo_cmd=()
