@@ -430,7 +430,9 @@ std::size_t stored_size(hid_t dataset) {
 
 }  // namespace
 
-Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+Hdf5Reader::Hdf5Reader(const std::string& path) : Hdf5Reader(path, true) {}
+
+Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(std::make_unique<Impl>()) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
   impl.path = path;
@@ -466,7 +468,8 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
   reopen_for_streaming(impl.file.get(), "/frames/local_rotation", path, impl.rotation);
   reopen_for_streaming(impl.file.get(), "/frames/root_translation", path, impl.translation);
-  impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
+  if (direct_rotations)
+    impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
 
   read_clips(v, header);
 }

@@ -166,7 +166,7 @@ Pose pose_of(const engine::Skeleton& skel, const engine::Params& params, const f
 // reads single frames (sorted requests reuse libhdf5's chunk cache)
 class FrameReader {
  public:
-  explicit FrameReader(const std::string& path) : reader_(std::make_unique<io::Hdf5Reader>(path)) {}
+  explicit FrameReader(const std::string& path) : reader_(std::make_unique<io::Hdf5Reader>(path, false)) {}
   const engine::MotionHeader& header() const { return reader_->header(); }
   const float* rotations(std::int64_t frame) {
     reader_->read(frame, 1, block_);
