@@ -5,6 +5,7 @@
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_strings.hpp"
+#include "io/input_guard.hpp"
 
 namespace declash::io {
 namespace {
@@ -99,6 +100,7 @@ StoredStats read_stored_stats(const std::string& path) {
   StoredStats s;
   {
     const h5::LibraryScope library;
+    const ParsingInput parsing(path, true);  // a libhdf5 crash here is the input's fault (exit 65)
     const StatsFile f(path);
     s.has_frames = f.exists("/frames/local_rotation");
     const std::int64_t n = f.length("/stats/frames/status");

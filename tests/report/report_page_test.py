@@ -179,6 +179,12 @@ def check_numbers(workdir):
     declash("report", repaired, "-o", again, "--original", source)
     if open(page, "rb").read() != open(again, "rb").read():
         fails.append("two reports of the same files differ")
+    # bad input: a file without statistics is bad data (65) naming the dataset, and nothing is written
+    bad_page = os.path.join(workdir, "bad.html")
+    result = subprocess.run([os.environ["DECLASH_EXE"], "report", source, "-o", bad_page], env=ENV,
+                            capture_output=True, text=True)
+    if result.returncode != 65 or "/stats/frames/status" not in result.stderr or os.path.exists(bad_page):
+        fails.append(f"report of a file without /stats: exit {result.returncode}, {result.stderr.strip()}")
     for f in fails:
         print("FAIL:", f)
     print(f"numbers: {len(fails)} failures")
