@@ -64,7 +64,7 @@ std::vector<double> ticks(double lo, double hi, int count) {
       step = m * power;
       break;
     }
-  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; k += 1.0) out.push_back(k * step);
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; k += 1.0) out.push_back(k * step + 0.0);  // + 0.0 turns -0 into 0
   return out;
 }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "report/text_format.hpp"
 
 namespace declash::report {
@@ -18,7 +20,9 @@ TEST(Svg, CoordinatesHaveOneDecimalAndNoNegativeZero) {
 
 TEST(Svg, TicksAreRoundAndWithinTheRange) {
   EXPECT_EQ(ticks(0.0, 10.0, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
-  EXPECT_EQ(ticks(0.0, 3.2, 3), (std::vector<double>{0, 1, 2, 3}));
+  EXPECT_EQ(ticks(0.0, 3.2, 4), (std::vector<double>{0, 1, 2, 3}));
+  EXPECT_EQ(ticks(0.0, 3.2, 3), (std::vector<double>{0, 2}));  // a step of 1.07 rounds up to 2
+  EXPECT_FALSE(std::signbit(ticks(0.0, 3.2, 3)[0]));           // 0, never -0
   const std::vector<double> t = ticks(0.0, 0.047, 4);
   ASSERT_FALSE(t.empty());
   EXPECT_LE(t.back(), 0.047 + 1e-12);
