@@ -176,6 +176,8 @@ def check_numbers(workdir):
         fails.append(f"first deepest frame {p.deep[0][0]}, /stats says {int(np.argmax(pen))}")
     # deterministic: the same inputs give the same bytes
     again = page + ".again.html"
+    if os.path.exists(again):
+        os.remove(again)
     declash("report", repaired, "-o", again, "--original", source)
     if open(page, "rb").read() != open(again, "rb").read():
         fails.append("two reports of the same files differ")
