@@ -430,7 +430,9 @@ std::size_t stored_size(hid_t dataset) {
 
 }  // namespace
 
-Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+Hdf5Reader::Hdf5Reader(const std::string& path) : Hdf5Reader(path, true) {}
+
+Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(std::make_unique<Impl>()) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
   impl.path = path;
@@ -466,9 +468,27 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
   reopen_for_streaming(impl.file.get(), "/frames/local_rotation", path, impl.rotation);
   reopen_for_streaming(impl.file.get(), "/frames/root_translation", path, impl.translation);
-  impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
+  if (direct_rotations)
+    impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
 
   read_clips(v, header);
+}
+
+engine::MotionHeader read_header_without_frames(const std::string& path, std::int64_t num_frames) {
+  const h5::LibraryScope library;
+  const ParsingInput parsing(path, true);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorKind::missing_input, path + ": no such file");
+  const Handle file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
+                                       "cannot open the HDF5 file (truncated or corrupt)");
+  const Validator v(path, file.get(), static_cast<std::uint64_t>(std::filesystem::file_size(path, ec)));
+  Hdf5Reader::Impl ignored;
+  read_root_attributes(v, ignored);
+  engine::MotionHeader header;
+  read_skeleton(v, header.skeleton);
+  header.num_frames = num_frames;
+  read_clips(v, header);
+  return header;
 }
 
 Hdf5Reader::~Hdf5Reader() {
