@@ -24,6 +24,7 @@
 
 #include "datasets/seeded_random.hpp"
 #include "engine/assert.hpp"
+#include "engine/portable_math.hpp"
 #include "engine/scalar_reference.hpp"
 
 namespace declash::datasets {
@@ -162,7 +163,7 @@ GeneratedSource::Window GeneratedSource::window_of_cell(int clip, std::int64_t c
   w.kind = kinds_[static_cast<std::size_t>(rng.integer(0, static_cast<std::int64_t>(kinds_.size()) - 1))];
   // depth log-uniform between kMinDepth and what the kind reaches (at most kMaxDepth)
   const double deepest = std::min(kMaxDepth, 0.9 * max_depth(w.kind));
-  w.depth = kMinDepth * std::exp(rng.uniform() * std::log(deepest / kMinDepth));
+  w.depth = kMinDepth * engine::portable::exp(rng.uniform() * engine::portable::log(deepest / kMinDepth));
   w.intensity = intensity_for_depth(w.kind, w.depth);
   return w;
 }
@@ -192,7 +193,7 @@ void GeneratedSource::write_frame(int clip, std::int64_t local, const Window& wi
     pose_from_angles(rig_, collision_target(window.kind, window.intensity), target);
     const unsigned parts = collision_parts(window.kind);
     for (int j = 1; j < joints; ++j)
-      if ((parts >> rig_.joint_part[j]) & 1u) pose[j] = pose[j].slerp(blend, target[j]);
+      if ((parts >> rig_.joint_part[j]) & 1u) pose[j] = slerp(pose[j], target[j], blend);
   }
   Vector3d translation;
   root_pose(rig_, motion, t, pose[0], translation);

@@ -7,10 +7,12 @@
 // a left limb's front turns inwards under a negative turn about `up`. Hence the sigma = +1 / -1 factors.
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "datasets/seeded_random.hpp"
 #include "datasets/skeletons.hpp"
+#include "engine/portable_math.hpp"
 
 namespace declash::datasets {
 namespace {
@@ -20,7 +22,12 @@ using Eigen::Vector3d;
 
 constexpr double kPi = std::numbers::pi;
 
-Quaterniond turn(const Vector3d& axis, double angle) { return Quaterniond(Eigen::AngleAxisd(angle, axis)); }
+// Eigen::AngleAxisd's formula, with the portable sin and cos (libm's differ between CPUs in the last bit)
+Quaterniond turn(const Vector3d& axis, double angle) {
+  double s, c;
+  engine::portable::sin_cos(0.5 * angle, s, c);
+  return Quaterniond(c, s * axis.x(), s * axis.y(), s * axis.z());
+}
 
 // multiplies joint's local rotation by q on the right (a joint may carry several angles)
 void apply(Quaterniond* local, int joint, const Quaterniond& q) {
@@ -217,23 +224,23 @@ BodyAngles base_angles(const ClipMotion& m, double t) {
   for (int s = 0; s < 2; ++s) {
     // the right side runs half a gait cycle behind the left
     const double phase = gait + s * kPi;
-    a.hip_flex[s] = m.hip_flex_bias + m.hip_flex_amp * std::sin(phase);
-    a.knee_flex[s] = m.knee_bias + m.knee_amp * 0.5 * (1 + std::sin(phase + m.knee_lag));
-    a.hip_abduct[s] = m.hip_abduct_bias + m.hip_abduct_amp * std::sin(phase + 0.5);
-    a.hip_rotate[s] = m.hip_rotate_amp * std::sin(phase + 1.0);
-    a.ankle_flex[s] = m.ankle_amp * std::sin(phase - 0.6);
+    a.hip_flex[s] = m.hip_flex_bias + m.hip_flex_amp * engine::portable::sin(phase);
+    a.knee_flex[s] = m.knee_bias + m.knee_amp * 0.5 * (1 + engine::portable::sin(phase + m.knee_lag));
+    a.hip_abduct[s] = m.hip_abduct_bias + m.hip_abduct_amp * engine::portable::sin(phase + 0.5);
+    a.hip_rotate[s] = m.hip_rotate_amp * engine::portable::sin(phase + 1.0);
+    a.ankle_flex[s] = m.ankle_amp * engine::portable::sin(phase - 0.6);
     // arms swing against the leg of their own side
-    a.shoulder_flex[s] = m.arm_swing_bias - m.arm_swing_amp * std::sin(phase);
-    a.shoulder_abduct[s] = m.arm_abduct_bias + m.arm_abduct_amp * 0.5 * (1 + std::sin(dance + s * kPi / 2));
-    a.shoulder_rotate[s] = m.arm_rotate_bias + m.arm_rotate_amp * std::sin(dance + s);
-    a.elbow_flex[s] = m.elbow_bias + m.elbow_amp * std::sin(phase + 0.4);
-    a.collar_raise[s] = m.collar_amp * std::sin(dance + s * kPi);
+    a.shoulder_flex[s] = m.arm_swing_bias - m.arm_swing_amp * engine::portable::sin(phase);
+    a.shoulder_abduct[s] = m.arm_abduct_bias + m.arm_abduct_amp * 0.5 * (1 + engine::portable::sin(dance + s * kPi / 2));
+    a.shoulder_rotate[s] = m.arm_rotate_bias + m.arm_rotate_amp * engine::portable::sin(dance + s);
+    a.elbow_flex[s] = m.elbow_bias + m.elbow_amp * engine::portable::sin(phase + 0.4);
+    a.collar_raise[s] = m.collar_amp * engine::portable::sin(dance + s * kPi);
   }
-  a.spine_twist = m.twist_amp * std::sin(gait);
-  a.spine_lean = m.lean_bias + 0.02 * std::sin(2 * gait);
-  a.spine_bend = m.bend_amp * std::sin(dance);
-  a.neck_nod = m.nod_amp * std::sin(2 * gait + 0.3);
-  a.head_turn = m.turn_amp * std::sin(0.5 * dance + 1.0);
+  a.spine_twist = m.twist_amp * engine::portable::sin(gait);
+  a.spine_lean = m.lean_bias + 0.02 * engine::portable::sin(2 * gait);
+  a.spine_bend = m.bend_amp * engine::portable::sin(dance);
+  a.neck_nod = m.nod_amp * engine::portable::sin(2 * gait + 0.3);
+  a.head_turn = m.turn_amp * engine::portable::sin(0.5 * dance + 1.0);
   return a;
 }
 
@@ -241,11 +248,11 @@ void root_pose(const Rig& rig, const ClipMotion& m, double t, Quaterniond& rotat
   // position on the wobbly circle and its velocity, both in closed form
   const double wobble_arg = m.path_wobble_rate * t + m.path_wobble_phase;
   const double radius_arg = m.radius_wobble_rate * t + m.radius_wobble_phase;
-  const double angle = m.path_angle + m.path_rate * t + m.path_wobble * std::sin(wobble_arg);
-  const double angle_rate = m.path_rate + m.path_wobble * m.path_wobble_rate * std::cos(wobble_arg);
-  const double radius = m.path_radius + m.radius_wobble * std::sin(radius_arg);
-  const double radius_rate = m.radius_wobble * m.radius_wobble_rate * std::cos(radius_arg);
-  const double c = std::cos(angle), s = std::sin(angle);
+  const double angle = m.path_angle + m.path_rate * t + m.path_wobble * engine::portable::sin(wobble_arg);
+  const double angle_rate = m.path_rate + m.path_wobble * m.path_wobble_rate * engine::portable::cos(wobble_arg);
+  const double radius = m.path_radius + m.radius_wobble * engine::portable::sin(radius_arg);
+  const double radius_rate = m.radius_wobble * m.radius_wobble_rate * engine::portable::cos(radius_arg);
+  const double c = engine::portable::cos(angle), s = engine::portable::sin(angle);
   const double pos_f = m.path_center_f + radius * c;
   const double pos_l = m.path_center_l + radius * s;
   const double vel_f = radius_rate * c - radius * s * angle_rate;
@@ -253,11 +260,28 @@ void root_pose(const Rig& rig, const ClipMotion& m, double t, Quaterniond& rotat
 
   // face along the velocity; the pelvis bobs twice per gait cycle and sways a little
   const double gait = m.gait_rate * t + m.gait_phase;
-  const double heading = std::atan2(vel_l, vel_f);
-  rotation = turn(rig.up, heading) * turn(rig.forward, 0.04 * std::sin(gait)) *
-             turn(rig.left, -0.02 * std::sin(2 * gait));
-  const double height = rig.standing_height - m.sink + m.bob_amp * std::cos(2 * gait);
+  const double heading = engine::portable::atan2(vel_l, vel_f);
+  rotation = turn(rig.up, heading) * turn(rig.forward, 0.04 * engine::portable::sin(gait)) *
+             turn(rig.left, -0.02 * engine::portable::sin(2 * gait));
+  const double height = rig.standing_height - m.sink + m.bob_amp * engine::portable::cos(2 * gait);
   translation = pos_f * rig.forward + pos_l * rig.left + height * rig.up;
+}
+
+Quaterniond slerp(const Quaterniond& from, const Quaterniond& to, double t) {
+  // Eigen's Quaternion::slerp, step for step, with acos(d) as atan2(sqrt(1 - d^2), d) (both exact
+  // operations but the portable atan2) and the portable sin
+  constexpr double one = 1.0 - std::numeric_limits<double>::epsilon();
+  const double d = from.dot(to);
+  const double abs_d = std::abs(d);
+  double scale0 = 1.0 - t, scale1 = t;
+  if (abs_d < one) {
+    const double theta = engine::portable::atan2(std::sqrt((1.0 - abs_d) * (1.0 + abs_d)), abs_d);
+    const double sin_theta = engine::portable::sin(theta);
+    scale0 = engine::portable::sin((1.0 - t) * theta) / sin_theta;
+    scale1 = engine::portable::sin(t * theta) / sin_theta;
+  }
+  if (d < 0.0) scale1 = -scale1;
+  return Quaterniond(scale0 * from.coeffs() + scale1 * to.coeffs());
 }
 
 const char* collision_kind_name(CollisionKind kind) {

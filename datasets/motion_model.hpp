@@ -121,6 +121,9 @@ enum class CollisionKind : std::uint8_t {
   hand_thigh_right,
 };
 inline constexpr int kCollisionKindCount = 9;
+// Eigen's slerp with the portable transcendentals (engine/portable_math.hpp): the same bits on every CPU
+Eigen::Quaterniond slerp(const Eigen::Quaterniond& from, const Eigen::Quaterniond& to, double t);
+
 const char* collision_kind_name(CollisionKind kind);
 
 // Target pose of a collision at intensity u in [0, 1]: the penetration grows with u (after first contact).

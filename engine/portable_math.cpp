@@ -214,4 +214,86 @@ double atan2(double y, double x) {
   }
 }
 
+double exp(double x) {
+  constexpr double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10,
+                   invln2 = 1.44269504088896338700e+00;
+  constexpr double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
+                   P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
+                   P5 = 4.13813679705723846039e-08;
+  if (x != x) return x;
+  if (x > 7.09782712893383973096e+02) return std::numeric_limits<double>::infinity();
+  if (x < -7.45133219101941108420e+02) return 0.0;
+  const double a = x < 0.0 ? -x : x;
+  if (a < 0x1p-28) return 1.0 + x;
+  // x = k ln2 + (hi - lo), |hi - lo| <= ln2 / 2
+  int k = 0;
+  double hi = x, lo = 0.0;
+  if (a > 0.5 * 0.6931471805599453) {
+    if (a < 1.5 * 0.6931471805599453) {
+      k = x < 0.0 ? -1 : 1;
+      hi = x < 0.0 ? x + ln2_hi : x - ln2_hi;
+      lo = x < 0.0 ? -ln2_lo : ln2_lo;
+    } else {
+      k = static_cast<int>(invln2 * x + (x < 0.0 ? -0.5 : 0.5));  // truncation: rounds to nearest
+      const double t = k;
+      hi = x - t * ln2_hi;  // exact: ln2_hi has 32 bits, |k| < 1100
+      lo = t * ln2_lo;
+    }
+    x = hi - lo;
+  }
+  const double t = x * x;
+  const double c = x - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+  if (k == 0) return 1.0 - ((x * c) / (c - 2.0) - x);
+  const double y = 1.0 - ((lo - (x * c) / (2.0 - c)) - hi);
+  // y * 2^k, k in [-1075, 1024]: 2^k built from its bits, 2^1024 as 2 * 2^1023, below 2^-1021 in two
+  // steps (a subnormal result rounds once, in the last multiplication)
+  if (k == 1024) return y * 2.0 * 0x1p1023;
+  if (k >= -1021) return y * std::bit_cast<double>(static_cast<std::uint64_t>(1023 + k) << 52);
+  return y * std::bit_cast<double>(static_cast<std::uint64_t>(1023 + k + 1000) << 52) * 0x1p-1000;
+}
+
+double log(double x) {
+  constexpr double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+  constexpr double Lg1 = 6.666666666666735130e-01, Lg2 = 3.999999999940941908e-01,
+                   Lg3 = 2.857142874366239149e-01, Lg4 = 2.222219843214978396e-01,
+                   Lg5 = 1.818357216161805012e-01, Lg6 = 1.531383769920937332e-01,
+                   Lg7 = 1.479819860511658591e-01;
+  if (x != x) return x;
+  if (x == 0.0) return -std::numeric_limits<double>::infinity();
+  if (x < 0.0) return std::numeric_limits<double>::quiet_NaN();
+  if (x == std::numeric_limits<double>::infinity()) return x;
+  int k = 0;
+  if (x < 0x1p-1022) {  // subnormal: scale up by 2^54
+    k -= 54;
+    x *= 0x1p54;
+  }
+  // x = 2^k (1 + f), sqrt(2)/2 < 1 + f < sqrt(2), on the high word's bits as fdlibm does
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  std::int32_t hx = static_cast<std::int32_t>(bits >> 32);
+  k += (hx >> 20) - 1023;
+  hx &= 0x000fffff;
+  const std::int32_t i = (hx + 0x95f64) & 0x100000;
+  const std::uint64_t high = static_cast<std::uint64_t>(static_cast<std::uint32_t>(hx | (i ^ 0x3ff00000)));
+  x = std::bit_cast<double>((high << 32) | (bits & 0xffffffffull));  // x or x / 2
+  k += i >> 20;
+  const double f = x - 1.0;
+  const double dk = k;
+  if ((0x000fffff & (2 + hx)) < 3) {  // -2^-20 <= f < 2^-20
+    if (f == 0.0) return k == 0 ? 0.0 : dk * ln2_hi + dk * ln2_lo;
+    const double R = f * f * (0.5 - 0.33333333333333333 * f);
+    return k == 0 ? f - R : dk * ln2_hi - ((R - dk * ln2_lo) - f);
+  }
+  const double s = f / (2.0 + f);
+  const double z = s * s;
+  const double w = z * z;
+  const double t1 = w * (Lg2 + w * (Lg4 + w * Lg6));
+  const double t2 = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7)));
+  const double R = t2 + t1;
+  if (((hx - 0x6147a) | (0x6b851 - hx)) > 0) {
+    const double hfsq = 0.5 * f * f;
+    return k == 0 ? f - (hfsq - s * (hfsq + R)) : dk * ln2_hi - ((hfsq - (s * (hfsq + R) + dk * ln2_lo)) - f);
+  }
+  return k == 0 ? f - s * (f - R) : dk * ln2_hi - ((s * (f - R) - dk * ln2_lo) - f);
+}
+
 }  // namespace declash::engine::portable

@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <new>
@@ -204,6 +205,18 @@ int wait_for(pid_t pid) {
 
 }  // namespace
 
+double preflight_deadline_scale() {
+  const char* text = std::getenv("DECLASH_PREFLIGHT_DEADLINE_SCALE");
+  if (text == nullptr || *text == '\0') return 1.0;
+  char* end = nullptr;
+  errno = 0;
+  const double scale = std::strtod(text, &end);
+  if (errno != 0 || *end != '\0' || !(scale >= 1.0 && scale <= 1000.0))
+    throw std::invalid_argument(std::string("DECLASH_PREFLIGHT_DEADLINE_SCALE: expected a number from 1 to 1000, got \"") +
+                                text + "\"");
+  return scale;
+}
+
 double preflight_deadline_seconds(std::int64_t file_bytes) {
   return 5.0 + static_cast<double>(std::max<std::int64_t>(file_bytes, 0)) / double(32 << 20);
 }
@@ -215,7 +228,8 @@ std::int64_t preflight_memory_bytes(std::int64_t file_bytes) {
 void preflight_hdf5_input(const std::string& path, PreflightScope scope, const PreflightLimits& limits) {
   struct stat st {};
   const std::int64_t file_bytes = ::stat(path.c_str(), &st) == 0 ? static_cast<std::int64_t>(st.st_size) : 0;
-  const double deadline = limits.deadline_seconds > 0 ? limits.deadline_seconds : preflight_deadline_seconds(file_bytes);
+  const double deadline = limits.deadline_seconds > 0 ? limits.deadline_seconds
+                                                      : preflight_deadline_seconds(file_bytes) * preflight_deadline_scale();
   const std::int64_t budget = limits.memory_bytes > 0 ? limits.memory_bytes : preflight_memory_bytes(file_bytes);
   const std::int64_t address_limit = DECLASH_SANITIZED ? 0 : mapped_bytes() + budget;
 

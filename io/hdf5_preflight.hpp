@@ -36,7 +36,7 @@ enum class PreflightScope {
 };
 
 struct PreflightLimits {
-  double deadline_seconds = 0.0;       // 0: preflight_deadline_seconds(file size)
+  double deadline_seconds = 0.0;       // 0: preflight_deadline_seconds(file size) * preflight_deadline_scale()
   std::int64_t memory_bytes = 0;       // extra address space for the child; 0: preflight_memory_bytes(file size)
 };
 
@@ -44,6 +44,11 @@ struct PreflightLimits {
 // clips and 10 M frames opens well within it while a 35 KB file on which libhdf5 spins is refused
 // after 5 s.
 double preflight_deadline_seconds(std::int64_t file_bytes);
+// The factor DECLASH_PREFLIGHT_DEADLINE_SCALE (a number from 1 to 1000; unset: 1) puts on that default
+// deadline, for a machine far slower than the one it was sized on: under qemu-user every libhdf5 call of
+// the child is translated afresh, tens of times slower than native (tools/aarch64_check.sh sets it).
+// It can only lengthen the deadline; any other value is refused (std::invalid_argument).
+double preflight_deadline_scale();
 // Address space the child may add to what the caller had mapped at the fork: 1 GiB plus twice the
 // file size (the reader's tables are far smaller than the file; libhdf5's caches are bounded).
 std::int64_t preflight_memory_bytes(std::int64_t file_bytes);

@@ -202,6 +202,26 @@ class Validator {
     return values;
   }
 
+  // Adds the dataset's elements as the file stores them (its own type, in this machine's byte order) to
+  // h: the input checksum covers the file's bytes, not the float32 values the engine gets. Called after
+  // integers() or floats() validated the dataset.
+  void add_stored(const std::string& name, engine::StreamHash& h) const {
+    const Handle dataset = h5::check_handle(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), ErrorKind::bad_data,
+                                            where(name), "cannot open the dataset");
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(name),
+                                         "cannot read the datatype");
+    const Handle native = h5::check_handle(H5Tget_native_type(type.get(), H5T_DIR_ASCEND), ErrorKind::bad_data,
+                                           where(name), "cannot map the datatype");
+    const Handle space = h5::check_handle(H5Dget_space(dataset.get()), ErrorKind::bad_data, where(name),
+                                          "cannot read the dataspace");
+    const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+    if (count < 0) reject(name, "cannot read the dataspace");
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(count) * H5Tget_size(native.get()));
+    h5::check(H5Dread(dataset.get(), native.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()), ErrorKind::bad_data,
+              where(name), "cannot read");
+    h.add_bytes(bytes.data(), bytes.size());
+  }
+
   std::vector<std::string> strings(const std::string& name, const std::vector<Dim>& expected,
                                    std::vector<std::int64_t>& dims) const {
     const Handle dataset = open(name, ValueClass::string, expected, dims);
@@ -291,7 +311,8 @@ void read_root_attributes(const Validator& v, Hdf5Reader::Impl& impl) {
   impl.quat_order = *parsed;
 }
 
-void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
+// stored: the input checksum's hash of the skeleton datasets as stored (Validator::add_stored)
+void read_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine::StreamHash& stored) {
   std::vector<std::int64_t> dims;
   spec.joint_name = v.strings("/skeleton/node_names", {{-1, "J", kMaxJoints, "joints"}}, dims);
   const std::int64_t joints = dims[0];
@@ -304,6 +325,7 @@ void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
                    " is not -1 or a joint index in [0, " + std::to_string(joints) + ")");
     spec.joint_parent[j] = static_cast<std::int32_t>(parents[j]);
   }
+  v.add_stored("/skeleton/parent_indices", stored);
 
   // validate in stages so the message names the dataset at fault: topology, then offsets, then radii
   spec.joint_offset.assign(static_cast<std::size_t>(joints) * 3, 0.0f);
@@ -313,15 +335,17 @@ void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
   if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
     v.reject("/skeleton/local_translation", problem);
   refuse_absurd_lengths(v, "/skeleton/local_translation", spec.joint_offset, 3, spec.joint_name);
+  v.add_stored("/skeleton/local_translation", stored);
   if (v.exists("/skeleton/sphere_radius")) {
     spec.joint_radius = v.floats("/skeleton/sphere_radius", {{joints, "J"}}, dims);
     if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
       v.reject("/skeleton/sphere_radius", problem);
     refuse_absurd_lengths(v, "/skeleton/sphere_radius", spec.joint_radius, 1, spec.joint_name);
+    v.add_stored("/skeleton/sphere_radius", stored);
   }
 }
 
-void read_clips(const Validator& v, engine::MotionHeader& header) {
+void read_clips(const Validator& v, engine::MotionHeader& header, engine::StreamHash& stored_skeleton) {
   std::vector<std::int64_t> dims;
   const std::vector<std::string> names = v.strings("/clips/name", {{-1, "K", kMaxClips, "clips"}}, dims);
   const std::int64_t clips = dims[0];
@@ -343,6 +367,7 @@ void read_clips(const Validator& v, engine::MotionHeader& header) {
       refuse_absurd_lengths(v, "/clips/local_translation", clip, 3, header.skeleton.joint_name,
                             "clip " + std::to_string(k) + " (" + names[k] + "): ");
     }
+    v.add_stored("/clips/local_translation", stored_skeleton);
   }
 
   header.clips.resize(static_cast<std::size_t>(clips));
@@ -451,7 +476,8 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   const Validator v(impl.path, impl.file.get(), static_cast<std::uint64_t>(std::filesystem::file_size(path, ec)));
   read_root_attributes(v, impl);
   engine::MotionHeader& header = impl.header;
-  read_skeleton(v, header.skeleton);
+  engine::StreamHash stored_skeleton;
+  read_skeleton(v, header.skeleton, stored_skeleton);
   const std::int64_t joints = header.num_joints();
 
   std::vector<std::int64_t> dims;
@@ -468,7 +494,8 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : impl_(std::make_unique<Impl>()
   reopen_for_streaming(impl.file.get(), "/frames/root_translation", path, impl.translation);
   impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
 
-  read_clips(v, header);
+  read_clips(v, header, stored_skeleton);
+  header.stored_skeleton_hash = stored_skeleton.value();
 }
 
 Hdf5Reader::~Hdf5Reader() {

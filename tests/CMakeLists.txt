@@ -29,13 +29,15 @@ if(TARGET declash_pipeline AND TARGET declash_io)
 endif()
 # The binary the end-to-end tests spawn. In a cross build (cmake/aarch64-linux-gnu.cmake) it is a script
 # that starts declash under the emulator: qemu-user cannot follow an exec without binfmt_misc, which
-# containers seldom have, but the kernel runs a shell script natively from the emulated test.
+# containers seldom have, but the kernel runs a shell script natively from the emulated test. Emulated,
+# the preflight child runs tens of times slower than native: its deadline is scaled (io/hdf5_preflight.hpp).
 set(DECLASH_TEST_EXE "$<TARGET_FILE:declash>")
 if(TARGET declash AND CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
   set(DECLASH_TEST_EXE "${PROJECT_BINARY_DIR}/declash-emulated")
+  set(DECLASH_EMULATED_PREFLIGHT_SCALE 20 CACHE STRING "DECLASH_PREFLIGHT_DEADLINE_SCALE of declash run under the emulator")
   file(GENERATE OUTPUT ${DECLASH_TEST_EXE}
-       CONTENT "#!/bin/sh\nexec \"${emulator}\" \"$<TARGET_FILE:declash>\" \"$@\"\n"
+       CONTENT "#!/bin/sh\nexport DECLASH_PREFLIGHT_DEADLINE_SCALE=\"\${DECLASH_PREFLIGHT_DEADLINE_SCALE:-${DECLASH_EMULATED_PREFLIGHT_SCALE}}\"\nexec \"${emulator}\" \"$<TARGET_FILE:declash>\" \"$@\"\n"
        FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 endif()
 if(TARGET declash)

@@ -3,22 +3,34 @@
 #  1. installs Debian's cross compiler, qemu-user and the arm64 multiarch libraries;
 #  2. cross-builds the release preset's flags (tests on, perf off) with cmake/aarch64-linux-gnu.cmake,
 #     only what runs here: declash, engine_tests, cli_tests, portability_tests;
-#  3. runs those test executables under qemu-aarch64;
-#  4. repairs one generated corpus with `declash repair --method seed` with the x86-64 and the aarch64
-#     binaries of the same commit (SOURCE_DATE_EPOCH set) and compares the output files byte for byte.
-# Exits non-zero on any failure or difference.
+#  3. checks that fork() works under this qemu-user (tools/qemu_fork_probe.c: Debian 12's qemu 7.2 has
+#     periods in which every fork child of a dynamically linked aarch64 program spins before fork()
+#     returns; declash's HDF5 preflight and the tests' process helper fork);
+#  4. runs those test executables under qemu-aarch64 (the CLI and portability ones only when fork works);
+#  5. generates one corpus with both binaries and repairs it with `declash repair --method seed` with the
+#     x86-64 and the aarch64 binaries of the same commit (SOURCE_DATE_EPOCH set) and compares the files
+#     byte for byte (the repair only when fork works).
+# Exits non-zero on any failure or difference, or when a step could not run; prints each phase's time.
 #
 # Environment: DECLASH_CI_BUILD (build root, default build), DECLASH_JOBS (default 2),
 # DECLASH_SKIP_DEPS=1 (skip the apt step), DECLASH_EXE (the x86-64 declash, default
-# <root>/release/cli/declash, rebuilt here from this commit).
+# <root>/release/cli/declash, rebuilt here from this commit), DECLASH_PREFLIGHT_DEADLINE_SCALE (default
+# 20: the emulated preflight child is tens of times slower than native, io/hdf5_preflight.hpp).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=${DECLASH_CI_BUILD:-build}
 jobs=${DECLASH_JOBS:-2}
 cross="$root/aarch64"
 export QEMU_LD_PREFIX=/usr/aarch64-linux-gnu
+export DECLASH_PREFLIGHT_DEADLINE_SCALE=${DECLASH_PREFLIGHT_DEADLINE_SCALE:-20}
 start=$(date +%s)
-phase() { echo "== aarch64: $1 ($(( $(date +%s) - start )) s)"; }
+phase_name="" phase_start=$start timings=()
+end_phase() { [ -z "$phase_name" ] || timings+=("$phase_name: $(( $(date +%s) - phase_start )) s"); }
+phase() {
+  end_phase
+  phase_name=$1 phase_start=$(date +%s)
+  echo "== aarch64: $1 ($(( phase_start - start )) s)"
+}
 
 # 1. packages. libhdf5-dev is not Multi-Arch: same (H5pubconf.h differs between arches: __float128,
 # plugin folder), so it cannot sit beside the amd64 one: its arm64 files are unpacked under the build
@@ -55,15 +67,31 @@ cmake --preset release -B "$cross" --toolchain cmake/aarch64-linux-gnu.cmake \
 cmake --build "$cross" -j "$jobs" --target declash engine_tests cli_tests portability_tests
 file "$cross/cli/declash" | grep -q "ARM aarch64" || { echo "not an aarch64 binary: $cross/cli/declash"; exit 1; }
 
-# 3. tests under qemu, each executable in two shards at once (2 cores). gtest_exclude (a gtest
-# negative filter, ':'-separated) lists what is left out, each for a reason of the emulator or of x86,
-# not of declash's results.
-gtest_exclude=""
+failed=()
+# 3. does fork() work under this emulator? Three tries of a 10 s probe.
+phase "qemu fork probe"
+aarch64-linux-gnu-gcc -O2 -o "$cross/qemu_fork_probe" tools/qemu_fork_probe.c
+fork_works=1
+for try in 1 2 3; do
+  if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe"; then fork_works=0; fi
+done
+if [ $fork_works = 0 ]; then
+  echo "== aarch64: fork() hangs under this qemu-user: the CLI and portability tests and the seed repair"
+  echo "   comparison cannot run (each declash run forks its preflight child); see README, Portability"
+  failed+=("qemu-user fork hang: CLI and portability tests and the seed repair comparison not run")
+fi
+
+# 4. tests under qemu, each executable in two shards at once (2 cores). The exclusions (a gtest negative
+# filter, ':'-separated) are for the time budget, never for a result, each with its reason:
+#   Cli.OutputIdenticalAcrossThreadsAndBatchSizes: 18 emulated repairs (3 thread counts x 3 batch sizes x
+#     2 shard sizes); the same bytes for any split is a property of the same code, run natively by every
+#     build, and this script compares the aarch64 output with the x86-64 one below.
+declare -A exclude_for=([engine]="" [cli]="Cli.OutputIdenticalAcrossThreadsAndBatchSizes" [portability]="")
 run_sharded() {
-  local exe=$1 status=0 pids=()
+  local exe=$1 exclude=$2 status=0 pids=()
   for shard in 0 1; do
     GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$shard \
-      timeout 900 qemu-aarch64 "$exe" --gtest_brief=1 --gtest_filter="-$gtest_exclude" >"$exe.shard$shard.log" 2>&1 &
+      timeout 900 qemu-aarch64 "$exe" --gtest_brief=1 --gtest_filter="-$exclude" >"$exe.shard$shard.log" 2>&1 &
     pids+=($!)
   done
   for i in 0 1; do
@@ -72,13 +100,14 @@ run_sharded() {
   done
   return $status
 }
-failed=()
-for suite in engine cli portability; do
+suites=(engine)
+[ $fork_works = 1 ] && suites+=(cli portability)
+for suite in "${suites[@]}"; do
   phase "$suite tests under qemu"
-  run_sharded "$cross/tests/${suite}_tests" || failed+=("${suite}_tests")
+  run_sharded "$cross/tests/${suite}_tests" "${exclude_for[$suite]}" || failed+=("${suite}_tests")
 done
 
-# 4. the same corpus repaired by both binaries of this commit: the files must be identical
+# 5. the same corpus generated, and repaired, by both binaries of this commit: the files must be identical
 phase "x86-64 declash"
 x86_exe=$(realpath "${DECLASH_EXE:-$root/release/cli/declash}")
 if [ -z "${DECLASH_EXE:-}" ]; then
@@ -90,27 +119,32 @@ arm_exe=$(realpath "$cross/cli/declash")
 [ "$("$x86_exe" --version)" = "$(timeout 60 qemu-aarch64 "$arm_exe" --version)" ] || {
   echo "the two binaries are of different commits"; exit 1; }
 
-phase "seed repair on both"
+phase "generate on both"
 work=$(mktemp -d /tmp/declash_aarch64_XXXXXX)
 trap 'rm -rf "$work"' EXIT
 export SOURCE_DATE_EPOCH=1700000000
-(cd "$work" &&
-  "$x86_exe" generate -o corpus.h5 --frames 20000 --clips 12 --seed 11 --colliding 0.3 -q &&
-  timeout 600 qemu-aarch64 "$arm_exe" generate -o corpus.arm.h5 --frames 20000 --clips 12 --seed 11 --colliding 0.3 -q &&
-  "$x86_exe" repair corpus.h5 -o seed.x86.h5 --method seed -q &&
-  timeout 600 qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q)
-if cmp "$work/seed.x86.h5" "$work/seed.arm.h5"; then
-  echo "seed repair: identical bytes ($(stat -c %s "$work/seed.x86.h5") bytes)"
+corpus=(--frames 20000 --clips 12 --seed 11 --colliding 0.3 -q)
+if (cd "$work" && "$x86_exe" generate -o corpus.h5 "${corpus[@]}" &&
+    timeout 600 qemu-aarch64 "$arm_exe" generate -o corpus.arm.h5 "${corpus[@]}") &&
+   cmp "$work/corpus.h5" "$work/corpus.arm.h5"; then
+  echo "generated corpus: identical bytes ($(stat -c %s "$work/corpus.h5") bytes)"
 else
-  failed+=("seed repair output differs between x86-64 and aarch64")
+  failed+=("generated corpus differs between x86-64 and aarch64 (or a run failed)")
 fi
-if cmp "$work/corpus.h5" "$work/corpus.arm.h5"; then
-  echo "generated corpus: identical bytes"
-else
-  failed+=("generated corpus differs between x86-64 and aarch64")
+if [ $fork_works = 1 ]; then
+  phase "seed repair on both"
+  if (cd "$work" && "$x86_exe" repair corpus.h5 -o seed.x86.h5 --method seed -q &&
+      timeout 900 qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q) &&
+     cmp "$work/seed.x86.h5" "$work/seed.arm.h5"; then
+    echo "seed repair: identical bytes ($(stat -c %s "$work/seed.x86.h5") bytes)"
+  else
+    failed+=("seed repair output differs between x86-64 and aarch64 (or a run failed)")
+  fi
 fi
 
-phase "done"
+end_phase
+echo "== aarch64: timings"
+printf '  %s\n' "${timings[@]}"
 if [ ${#failed[@]} -gt 0 ]; then
   printf '== aarch64: FAILED: %s\n' "${failed[@]}"
   exit 1

@@ -1,5 +1,5 @@
 #pragma once
-// The input checksum recorded in provenance: FNV-1a over 64-bit words of the skeleton, combined with
+// The input checksum recorded in provenance: FNV-1a over 64-bit words of the skeleton as stored, combined with
 // FNV-1a over the per-frame hashes in frame order. Hashing each frame on its own lets the parallel stage
 // do the work, and makes the value independent of how frames are split into shards. A frame is hashed
 // as its source stores it (an HDF5 file: its own precision and component order, so a float64 file
@@ -56,12 +56,20 @@ class StreamHash {
 
 class InputChecksum {
  public:
+  // The skeleton as its source stores it (MotionHeader::stored_skeleton_hash, the same StreamHash over
+  // the stored bytes), else over its values: int32 parents, then float32 offsets, radii, per-clip offsets.
   void add_skeleton(const MotionHeader& header) {
+    if (header.stored_skeleton_hash) {
+      skeleton_ = *header.stored_skeleton_hash;
+      return;
+    }
     const SkeletonSpec& s = header.skeleton;
-    skeleton_.add_bytes(s.joint_parent.data(), s.joint_parent.size() * sizeof(std::int32_t));
-    skeleton_.add_bytes(s.joint_offset.data(), s.joint_offset.size() * sizeof(float));
-    skeleton_.add_bytes(s.joint_radius.data(), s.joint_radius.size() * sizeof(float));
-    skeleton_.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
+    StreamHash h;
+    h.add_bytes(s.joint_parent.data(), s.joint_parent.size() * sizeof(std::int32_t));
+    h.add_bytes(s.joint_offset.data(), s.joint_offset.size() * sizeof(float));
+    h.add_bytes(s.joint_radius.data(), s.joint_radius.size() * sizeof(float));
+    h.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
+    skeleton_ = h.value();
   }
 
   // The hash of one frame as stored: FNV-1a over the 64-bit words of its rotation bytes (J quaternions,
@@ -124,13 +132,14 @@ class InputChecksum {
 
   std::uint64_t value() const {
     StreamHash combined;
-    const std::uint64_t parts[2] = {skeleton_.value(), frames_.value()};
+    const std::uint64_t parts[2] = {skeleton_, frames_.value()};
     combined.add_bytes(parts, sizeof parts);
     return combined.value();
   }
 
  private:
-  StreamHash skeleton_, frames_;
+  std::uint64_t skeleton_ = StreamHash().value();
+  StreamHash frames_;
 };
 
 }  // namespace declash::engine

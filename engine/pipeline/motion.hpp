@@ -2,6 +2,7 @@
 // In-memory description of a motion dataset and blocks of its frames, independent of any file format.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct MotionHeader {
   SkeletonSpec skeleton;
   std::vector<ClipInfo> clips;            // sorted by start, non-overlapping, within [0, num_frames)
   std::vector<float> clip_joint_offset;   // [K*J*3] per-clip bone offsets, or empty
+  // InputChecksum's skeleton part over the skeleton as the source stores it (a file: parent indices,
+  // offsets, radii and per-clip offsets in its own types), or empty: then it hashes the values above
+  std::optional<std::uint64_t> stored_skeleton_hash;
   std::int64_t num_frames = 0;
   int num_joints() const { return static_cast<int>(skeleton.joint_parent.size()); }
 };

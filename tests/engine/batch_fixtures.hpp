@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -72,8 +73,10 @@ inline std::vector<std::vector<Quat<float>>> mixed_frames(const engine::Skeleton
 // Float rounding bound (meters) of a distance between two joints of the engine's float FK: twice the
 // bound of one joint position. Each level of the chain adds one rotation product and one rotated offset:
 // counted generously, 16 roundings of unit roundoff u = 2^-24, each relative to the largest reach of the
-// body from its root (bones and radii); the errors of the D levels of the deepest chain add up.
-inline double fk_distance_rounding(const engine::Skeleton& skel) {
+// body from its root (bones and radii); the errors of the D levels of the deepest chain add up. A root
+// translation of length root_distance (0 in the batched kernels, which work root-relative) adds to the
+// size of every coordinate, so to the scale of each rounding.
+inline double fk_distance_rounding(const engine::Skeleton& skel, double root_distance = 0.0) {
   std::vector<double> reach(static_cast<std::size_t>(skel.num_joints), 0.0);
   std::vector<int> depth(static_cast<std::size_t>(skel.num_joints), 0);
   double largest_reach = 0.0;
@@ -86,7 +89,29 @@ inline double fk_distance_rounding(const engine::Skeleton& skel) {
     largest_reach = std::max(largest_reach, reach[at]);
     deepest = std::max(deepest, depth[at]);
   }
-  return 2.0 * deepest * 16.0 * std::ldexp(1.0, -24) * largest_reach;
+  return 2.0 * deepest * 16.0 * std::ldexp(1.0, -24) * (largest_reach + root_distance);
+}
+
+// Float rounding bound (meters) of sqrt(E) for one pose, E the energy in m^2: sqrt(E) is the Euclidean
+// norm of the vector of penetrations, the capsule ones weighted by sqrt(lambda). Each penetration of a
+// float path is off by at most delta (the bound of its distance, e.g. fk_distance_rounding; the radii
+// are the same floats, and rounding their float sums adds a few u r, far below delta's 16 u per level),
+// so the norm is off by at most sqrt(P) max(1, sqrt(lambda)) delta, P the pairs that penetrate with
+// every radius grown by delta (any other pair is clear on both paths). Summing P squared terms in float
+// adds a relative (P + 2) u to E, half of that to sqrt(E); counted in full.
+inline double energy_norm_rounding(const engine::Skeleton& skel, const engine::Params& params,
+                                   const std::vector<Quat<double>>& pose, double delta) {
+  std::vector<Vec3<double>> x(pose.size());
+  std::vector<Quat<double>> world(pose.size());
+  engine::scalar::forward_kinematics<double>(skel, pose.data(), Vec3<double>::Zero(), x.data(), world.data());
+  engine::Skeleton grown = skel;
+  for (float& r : grown.joint_radius) r = static_cast<float>(double(r) + delta);
+  std::vector<std::uint8_t> penetrating;
+  engine::scalar::energy<double>(grown, params, x.data(), &penetrating);
+  const double pairs = double(std::count(penetrating.begin(), penetrating.end(), 1));
+  const double e = engine::scalar::energy<double>(skel, params, x.data()).total;
+  const double weight = std::max(1.0, std::sqrt(double(params.lambda)));
+  return std::sqrt(pairs) * weight * delta + (pairs + 2.0) * std::ldexp(1.0, -24) * std::sqrt(e);
 }
 
 // Largest distance (meters) of any joint from the root over every pose: the lever arm of a rotation.

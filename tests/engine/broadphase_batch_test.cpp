@@ -25,7 +25,7 @@ double box_gap(const std::vector<Vec3<double>>& a, double ra, const std::vector<
 
 // Every sphere and capsule pair-frame that penetrates (double reference, all pairs tested) lies in a
 // live chunk, and a chunk is live exactly when the pair's boxes over the chunk overlap (brute force in
-// double, away from float rounding of the 10 um slack). Frames come in runs of similar poses, as
+// double, away from ties at float rounding). Frames come in runs of similar poses, as
 // consecutive frames of a motion do, so that the boxes cull.
 void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
   SCOPED_TRACE("seed " + std::to_string(seed));
@@ -71,6 +71,11 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
     }
   }
   constexpr double kSlack = 1e-5;
+  // Ties: a box face of float positions is off by at most half of fk_distance_rounding (it bounds a
+  // distance, twice a position's error), so a gap, the difference of two faces, by at most delta; the
+  // kernel's float face x - (r + slack) adds two roundings of u (|x| + r + slack) each, below delta too
+  // (delta counts 16 u per level of the body's reach). A gap within 2 delta of zero may go either way.
+  const double tie = 2.0 * fixtures::fk_distance_rounding(skel);
   for (std::size_t ch = 0; ch < chunks; ++ch) {
     const std::size_t first = ch * kChunkLanes, last = std::min<std::size_t>(first + kChunkLanes, frames);
     auto points = [&](std::initializer_list<int> joints) {
@@ -84,7 +89,7 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
       const double gap = box_gap(points({i}), double(skel.joint_radius[static_cast<std::size_t>(i)]) + kSlack, points({j}),
                                  double(skel.joint_radius[static_cast<std::size_t>(j)]) + kSlack);
       const std::uint8_t live = h.state().sphere_live[k * chunks + ch];
-      if (std::abs(gap) > 1e-4) {
+      if (std::abs(gap) > tie) {
         EXPECT_EQ(live, gap < 0 ? 1u : 0u) << "chunk " << ch << " sphere pair " << k;
       }
     }
@@ -93,7 +98,7 @@ void expect_candidates_cover_all_pairs(const Skeleton& skel, unsigned seed) {
       const double gap = box_gap(points({skel.joint_parent[m], m}), double(skel.capsule_radius(m)) + kSlack,
                                  points({skel.joint_parent[n], n}), double(skel.capsule_radius(n)) + kSlack);
       const std::uint8_t live = h.state().capsule_live[k * chunks + ch];
-      if (std::abs(gap) > 1e-4) {
+      if (std::abs(gap) > tie) {
         EXPECT_EQ(live, gap < 0 ? 1u : 0u) << "chunk " << ch << " capsule pair " << k;
       }
     }

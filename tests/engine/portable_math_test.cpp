@@ -2,7 +2,7 @@
 //
 // The bound asserted is 1 ulp between ours and libm's result. Why that is the right size: fdlibm's
 // kernels are documented faithful (error < 1 ulp: the result is one of the two doubles bracketing the
-// exact value) and so is glibc's libm for sin, cos and atan2 (its documented maximum is < 1 ulp on
+// exact value) and so is glibc's libm for sin, cos, atan2, exp and log (its documented maximum is < 1 ulp on
 // x86-64). Two faithful results of the same exact value are both among those two doubles, so they are
 // equal or 1 ulp apart; 2 ulps apart would mean one of them is not faithful.
 #include "engine/portable_math.hpp"
@@ -115,6 +115,50 @@ TEST(PortableMath, AtanWithinOneUlpOfLibmOnDenseSweep) {
     worst.see(ulps_apart(portable::atan(-x), std::atan(-x)), -x);
   }
   EXPECT_LE(worst.ulps, 1u) << "at " << worst.at;
+}
+
+TEST(PortableMath, ExpWithinOneUlpOfLibmOnDenseSweep) {
+  // the generator's log-uniform draws need [-10, 10]; the sweep covers the whole normal range, each
+  // reduction branch (|x| below ln2 / 2, below 3 ln2 / 2, beyond) and the subnormal results below -708
+  Worst worst;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> wide(-745.0, 709.7), narrow(-2.0, 2.0);
+  for (int i = 0; i < 300000; ++i) {
+    const double x = i % 2 ? wide(rng) : narrow(rng);
+    worst.see(ulps_apart(portable::exp(x), std::exp(x)), x);
+  }
+  for (double x : {0.0, -0.0, 1e-30, -1e-30, 0.34657359027997264, 1.0397207708399179, 709.78, -745.1})
+    worst.see(ulps_apart(portable::exp(x), std::exp(x)), x);
+  EXPECT_LE(worst.ulps, 1u) << "at " << worst.at;
+  EXPECT_EQ(portable::exp(0.0), 1.0);
+  EXPECT_EQ(portable::exp(710.0), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(portable::exp(-746.0), 0.0);
+  EXPECT_TRUE(std::isnan(portable::exp(std::numeric_limits<double>::quiet_NaN())));
+}
+
+TEST(PortableMath, LogWithinOneUlpOfLibmOnDenseSweep) {
+  // mantissas across [1, 2) at exponents from the subnormals to the largest, and the |f| < 2^-20 branch
+  Worst worst;
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> mantissa(1.0, 2.0);
+  std::uniform_int_distribution<int> exponent(-1074, 1023);
+  for (int i = 0; i < 300000; ++i) {
+    const double x = std::ldexp(mantissa(rng), exponent(rng));
+    worst.see(ulps_apart(portable::log(x), std::log(x)), x);
+  }
+  for (int i = -2000; i <= 2000; ++i) {
+    const double x = 1.0 + i * 0x1p-30;
+    worst.see(ulps_apart(portable::log(x), std::log(x)), x);
+    worst.see(ulps_apart(portable::log(2.0 * x), std::log(2.0 * x)), 2.0 * x);
+  }
+  for (double x : {std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::min(),
+                   std::numeric_limits<double>::max(), 0.5, 2.0, 10.0})
+    worst.see(ulps_apart(portable::log(x), std::log(x)), x);
+  EXPECT_LE(worst.ulps, 1u) << "at " << worst.at;
+  EXPECT_EQ(portable::log(1.0), 0.0);
+  EXPECT_EQ(portable::log(0.0), -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(portable::log(-1.0)));
+  EXPECT_EQ(portable::log(std::numeric_limits<double>::infinity()), std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

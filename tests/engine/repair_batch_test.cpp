@@ -51,7 +51,10 @@ TEST(RepairBatch, RepairLowersEnergy) {
       // the reported after energy is the energy of the frame as written (double reference)
       const auto pose = fixtures::from_wxyz(r.output, skel.num_joints, f);
       const double e = fixtures::pose_energy(skel, Params{}, pose).total;
-      EXPECT_NEAR(std::sqrt(double(s.after.total)), std::sqrt(e), 1e-5) << "frame " << f;
+      // float kernels against double: the rounding bound of sqrt(E) (fixtures::energy_norm_rounding)
+      const double tol = fixtures::energy_norm_rounding(skel, Params{}, fixtures::cast_pose<double>(pose),
+                                                        fixtures::fk_distance_rounding(skel));
+      EXPECT_NEAR(std::sqrt(double(s.after.total)), std::sqrt(e), tol) << "frame " << f;
       EXPECT_NE(s.status, FrameStatus::unchanged);
       repaired += s.status == FrameStatus::repaired ? 1 : 0;
     }

@@ -79,9 +79,12 @@ TEST(RepairSeparate, InflatedGradientMatchesCentralDifferences) {
   for (int f = 0; f < frames; ++f) {
     std::vector<Quat<double>> q = fixtures::cast_pose<double>(poses[static_cast<std::size_t>(f)]);
     for (auto& x : q) x.normalize();
-    // inflated energy in double agrees with the batch's float energy
+    // inflated energy in double agrees with the batch's float energy to the rounding bound of sqrt(E)
+    // (fixtures::energy_norm_rounding; the kernel's reach r_a + r_b + margin is the same sum in float)
     const double e = fixtures::pose_energy(big, params, q).total;
-    EXPECT_NEAR(double(s.energy_total[f]), e, 1e-5 * e + 1e-9) << "frame " << f;
+    EXPECT_NEAR(std::sqrt(double(s.energy_total[f])), std::sqrt(e),
+                fixtures::energy_norm_rounding(big, params, q, fixtures::fk_distance_rounding(big)))
+        << "frame " << f;
     for (int j = 1; j < skel.num_joints; ++j) {
       // a random tangent direction v _|_ q_j, central difference of E(normalize(q_j + h v))
       scalar::Vec4<double> qj(q[j].w(), q[j].x(), q[j].y(), q[j].z());
@@ -132,8 +135,11 @@ TEST(RepairSeparate, CollidingFramesEndAtExactlyZeroEnergy) {
       const FrameStats& s = r.stats[f];
       ASSERT_GT(s.before.total, 0.0f);
       // the reported energy is the written frame's, recomputed independently in double
-      const double e = fixtures::pose_energy(skel, Params{}, fixtures::from_wxyz(r.output, skel.num_joints, f)).total;
-      EXPECT_NEAR(std::sqrt(double(s.after.total)), std::sqrt(e), 1e-5) << "frame " << f;
+      const auto written = fixtures::cast_pose<double>(fixtures::from_wxyz(r.output, skel.num_joints, f));
+      const double e = fixtures::pose_energy(skel, Params{}, written).total;
+      EXPECT_NEAR(std::sqrt(double(s.after.total)), std::sqrt(e),
+                  fixtures::energy_norm_rounding(skel, Params{}, written, fixtures::fk_distance_rounding(skel)))
+          << "frame " << f;
       zero += e == 0.0 ? 1 : 0;
       EXPECT_LT(s.steps, Params{}.steps) << "frame " << f << " used the whole budget";
       EXPECT_NEAR(s.rotation_change,

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "tests/engine/batch_fixtures.hpp"
 #include "tests/reference/dense_segment_distance.hpp"
 #include "tests/reference/test_bodies.hpp"
 
@@ -248,12 +249,16 @@ TEST(ScalarEnergy, FloatAgreesWithDoubleToRoundingAtMeterScale) {
     std::vector<Quat<double>> wd(pose_f.size());
     forward_kinematics<float>(skel, pose_f.data(), Vec3<float>(0, 0.93f, 0), xf.data(), wf.data());
     forward_kinematics<double>(skel, pose_d.data(), Vec3<double>(0, double(0.93f), 0), xd.data(), wd.data());
-    for (std::size_t j = 0; j < xf.size(); ++j) EXPECT_LT((xf[j].cast<double>() - xd[j]).norm(), 2e-6);
+    // the float FK's rounding bound (fixtures::fk_distance_rounding, with the root 0.93 m out): a distance
+    // is off by at most delta, a position by half of it
+    const double delta = fixtures::fk_distance_rounding(skel, double(0.93f));
+    for (std::size_t j = 0; j < xf.size(); ++j) EXPECT_LT((xf[j].cast<double>() - xd[j]).norm(), 0.5 * delta);
     const Energy<float> ef = energy<float>(skel, params, xf.data());
     const Energy<double> ed = energy<double>(skel, params, xd.data());
-    // sqrt(E) is a length: compare it at the 1e-5 m the batched path is held to, with margin
-    EXPECT_NEAR(std::sqrt(double(ef.total)), std::sqrt(ed.total), 2e-6);
-    EXPECT_NEAR(double(ef.penetration), ed.penetration, 2e-6);
+    // sqrt(E) is a length, off by at most the norm bound of the penetrations (fixtures::energy_norm_rounding);
+    // the deepest penetration by at most delta
+    EXPECT_NEAR(std::sqrt(double(ef.total)), std::sqrt(ed.total), fixtures::energy_norm_rounding(skel, params, pose_d, delta));
+    EXPECT_NEAR(double(ef.penetration), ed.penetration, delta);
   }
 }
 
@@ -452,10 +457,13 @@ TEST(ScalarRepair, LowersEnergyKeepsRootAndUnitQuaternionsOnSmplCorpus) {
     EXPECT_LT(after.total, before);
     EXPECT_TRUE(same_bits(pose[0], original[0])) << "root changed";
     for (const auto& q : pose) EXPECT_NEAR(double(q.norm()), 1.0, 4e-7);
-    // the stats describe the returned frame, in float
-    EXPECT_NEAR(double(stats.before.total), before, 1e-6 * before);
-    EXPECT_NEAR(double(stats.after.total), after.total, 1e-6 * after.total + 1e-30);
-    EXPECT_NEAR(double(stats.after.penetration), after.penetration, 1e-6 * after.penetration + 1e-30);
+    // the stats describe the returned frame, in float: repair_seed computes them in double and narrows
+    // them once (relative error <= 2^-24); doubling that covers the two double paths' own differences
+    // (energy_and_gradient against energy, a few hundred roundings of 2^-53 at most)
+    constexpr double kNarrowed = 0x1p-23;
+    EXPECT_NEAR(double(stats.before.total), before, kNarrowed * before);
+    EXPECT_NEAR(double(stats.after.total), after.total, kNarrowed * after.total);
+    EXPECT_NEAR(double(stats.after.penetration), after.penetration, kNarrowed * after.penetration);
     EXPECT_LE(stats.steps, params.steps);
     // an early stop means E reached exactly 0 in double; rounding the frame to float may leave a
     // penetration of rounding size only

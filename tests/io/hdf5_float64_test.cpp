@@ -194,6 +194,31 @@ TEST(Hdf5Float64, ChecksumHashesTheFilesOwnValues) {
   EXPECT_FALSE(Hdf5Reader(dir.file("gzip.h5")).reads_rotations_directly());
 }
 
+// The skeleton part of the checksum is the stored bytes too: float64 offsets that differ below float32
+// precision (the engine gets the same float32 skeleton) give different checksums, equal files equal ones,
+// and an int64 parent table differs from the int32 one of the same values.
+TEST(Hdf5Float64, ChecksumHashesTheSkeletonsStoredBytes) {
+  const engine::MotionData data = generated_motion(200, 2);
+  TempDir dir;
+  const RawFile wide = testing::motion_file(data, QuatOrder::xyzw, H5T_IEEE_F64LE);
+  RawFile finer = wide;
+  double& offset = finer.dataset("/skeleton/local_translation").numbers[3 * 2 + 1];
+  const double before = offset;
+  offset = std::nextafter(offset, 2.0);
+  ASSERT_EQ(static_cast<float>(offset), static_cast<float>(before));
+  RawFile wide_parents = wide;
+  wide_parents.dataset("/skeleton/parent_indices").type = H5T_STD_I64LE;
+  testing::write_raw(dir.file("wide.h5"), wide);
+  testing::write_raw(dir.file("wide_again.h5"), wide);
+  testing::write_raw(dir.file("finer.h5"), finer);
+  testing::write_raw(dir.file("parents64.h5"), wide_parents);
+  ASSERT_EQ(Hdf5Reader(dir.file("wide.h5")).header().skeleton.joint_offset,
+            Hdf5Reader(dir.file("finer.h5")).header().skeleton.joint_offset);
+  EXPECT_EQ(checksum_of(dir.file("wide.h5")), checksum_of(dir.file("wide_again.h5")));
+  EXPECT_NE(checksum_of(dir.file("wide.h5")), checksum_of(dir.file("finer.h5")));
+  EXPECT_NE(checksum_of(dir.file("wide.h5")), checksum_of(dir.file("parents64.h5")));
+}
+
 // A float64 frame the run does not change may hold a value float32 cannot (1e300, a denormal):
 // it reaches the output as it was.
 TEST(Hdf5Float64, ValuesFloat32CannotHoldSurviveUnchangedFrames) {

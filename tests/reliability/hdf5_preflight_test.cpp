@@ -10,6 +10,8 @@
 #include <csignal>
 #include <cstdlib>
 #include <new>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -152,6 +154,34 @@ TEST(Hdf5PreflightLimits, DeadlineAndMemoryGrowWithTheFile) {
   EXPECT_DOUBLE_EQ(io::preflight_deadline_seconds(std::int64_t{4} << 30), 5.0 + 128.0);
   EXPECT_EQ(io::preflight_memory_bytes(0), std::int64_t{1} << 30);
   EXPECT_EQ(io::preflight_memory_bytes(std::int64_t{4} << 30), (std::int64_t{1} << 30) + (std::int64_t{8} << 30));
+}
+
+// DECLASH_PREFLIGHT_DEADLINE_SCALE (for emulators) can only lengthen the default deadline; a value that is
+// not a number from 1 to 1000 is refused, never ignored. Unset, the native contract holds unchanged.
+TEST(Hdf5PreflightLimits, DeadlineScaleOnlyLengthensAndBadValuesAreRefused) {
+  const char* name = "DECLASH_PREFLIGHT_DEADLINE_SCALE";
+  const char* saved = std::getenv(name);
+  const std::string kept = saved ? saved : "";
+  ::unsetenv(name);
+  EXPECT_DOUBLE_EQ(io::preflight_deadline_scale(), 1.0);
+  ::setenv(name, "", 1);
+  EXPECT_DOUBLE_EQ(io::preflight_deadline_scale(), 1.0);
+  ::setenv(name, "20", 1);
+  EXPECT_DOUBLE_EQ(io::preflight_deadline_scale(), 20.0);
+  ::setenv(name, "1.5", 1);
+  EXPECT_DOUBLE_EQ(io::preflight_deadline_scale(), 1.5);
+  for (const char* bad : {"0.5", "0", "-3", "1001", "abc", "20s", "nan", "inf"}) {
+    SCOPED_TRACE(bad);
+    ::setenv(name, bad, 1);
+    try {
+      (void)io::preflight_deadline_scale();
+      ADD_FAILURE() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("got \"") + bad + "\""), std::string::npos) << e.what();
+    }
+  }
+  if (saved) ::setenv(name, kept.c_str(), 1);
+  else ::unsetenv(name);
 }
 
 }  // namespace
