@@ -223,6 +223,7 @@ void add_import_command(CLI::App& app) {
   add_verbosity_options(*cmd, o->quiet, o->log_level);
   add_force_flag(*cmd, o->force, "; import even when --unit gives a body under 0.3 m or over 3 m");
   cmd->callback([o] { import_bvh(*o); });
+  add_import_smpl_command(*import);
 }
 
 void add_export_command(CLI::App& app) {
@@ -238,6 +239,7 @@ void add_export_command(CLI::App& app) {
   add_verbosity_options(*cmd, o->quiet, o->log_level);
   add_force_flag(*cmd, o->force);
   cmd->callback([o] { export_bvh(*o); });
+  add_export_smpl_command(*exp);
 }
 
 }  // namespace declash::cli

@@ -13,5 +13,8 @@ void add_info_command(CLI::App& app);
 void add_check_command(CLI::App& app);
 void add_repair_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+// import smpl / export smpl (cmd_smpl.cpp), registered under the import and export commands
+void add_import_smpl_command(CLI::App& import);
+void add_export_smpl_command(CLI::App& exp);
 
 }  // namespace declash::cli

@@ -4,6 +4,10 @@ if(NOT DECLASH_IO_SOURCES)
   return()
 endif()
 add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
-target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 declash_warnings)
+# libzip reads .npz archives (zip64, CRC and header checks, inflate through zlib); zlib deflates on write
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(ZLIB REQUIRED)
+target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")

@@ -615,6 +615,8 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
   impl.next_frame += count;
 }
 
+std::int64_t Hdf5Writer::file_id() const { return impl_->file.get(); }
+
 void Hdf5Writer::finish(const engine::RunSummary& summary) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;

@@ -42,6 +42,9 @@ class Hdf5Writer final : public engine::FrameSink {
 
   void write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) override;
   void finish(const engine::RunSummary& summary) override;
+  // The file being written, for objects a command adds beside the frames (import smpl's /source),
+  // between construction and finish(); the caller holds an h5::LibraryScope while it uses it.
+  std::int64_t file_id() const;
 
  private:
   struct Impl;

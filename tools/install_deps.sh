@@ -5,6 +5,7 @@ packages=(
   build-essential cmake ninja-build git
   libeigen3-dev libtbb-dev libhdf5-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libbenchmark-dev
+  libzip-dev zlib1g-dev
   python3-h5py python3-numpy hdf5-tools
   clang libclang-rt-14-dev
 )
