@@ -20,13 +20,6 @@ namespace {
 
 using testing::TempDir;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 NpzEntry float_entry(const std::string& key, const char* descr, std::vector<std::int64_t> shape, bool compressed) {
   NpzEntry e;
   e.key = key;
