@@ -179,8 +179,12 @@ void import_smpl(const SmplImportFlags& o) {
     model = io::load_smpl_body_model(o.body_model);
     options.body_model = &*model;
   }
+  std::vector<std::string> shape_files;
   const std::vector<io::SmplSource> sources =
-      io::collect_smpl_sources(std::vector<std::filesystem::path>(o.inputs.begin(), o.inputs.end()));
+      io::collect_smpl_sources(std::vector<std::filesystem::path>(o.inputs.begin(), o.inputs.end()), &shape_files);
+  if (!shape_files.empty())
+    spdlog::info("left out {} (AMASS body shapes, no motion), e.g. {}",
+                 count_noun(static_cast<long long>(shape_files.size()), "shape.npz file"), shape_files.front());
 
   // pass 1: headers only, in parallel
   std::vector<io::SmplClipInfo> infos(sources.size());

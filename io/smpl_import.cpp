@@ -61,7 +61,8 @@ NpyHeader float_matrix(const NpzReader& npz, int member, int width, std::int64_t
 
 }  // namespace
 
-std::vector<SmplSource> collect_smpl_sources(const std::vector<std::filesystem::path>& inputs) {
+std::vector<SmplSource> collect_smpl_sources(const std::vector<std::filesystem::path>& inputs,
+                                             std::vector<std::string>* shape_files) {
   std::vector<SmplSource> sources;
   std::map<std::string, std::string> seen;
   for (const std::filesystem::path& input : inputs) {
@@ -71,6 +72,10 @@ std::vector<SmplSource> collect_smpl_sources(const std::vector<std::filesystem::
       for (auto it = std::filesystem::recursive_directory_iterator(input, std::filesystem::directory_options::follow_directory_symlink, error);
            !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
         if (!it->is_regular_file(error) || !is_npz(it->path())) continue;
+        if (it->path().filename() == "shape.npz") {
+          if (shape_files != nullptr) shape_files->push_back(it->path().string());
+          continue;
+        }
         std::filesystem::path relative = it->path().lexically_relative(input);
         relative.replace_extension();
         found.push_back({it->path(), relative.generic_string()});

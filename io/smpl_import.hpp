@@ -23,8 +23,10 @@ struct SmplSource {
 
 // Files (any name) and folders (searched recursively for *.npz, any case, sorted by relative path).
 // Throws Error(missing_input) for a missing input or a folder without .npz files, Error(bad_data) when
-// two files would get the same clip name.
-std::vector<SmplSource> collect_smpl_sources(const std::vector<std::filesystem::path>& inputs);
+// two files would get the same clip name. Inside folders, AMASS's per-subject "shape.npz" files (betas and
+// gender, no motion) are not clips: they are left out and listed in *shape_files.
+std::vector<SmplSource> collect_smpl_sources(const std::vector<std::filesystem::path>& inputs,
+                                             std::vector<std::string>* shape_files = nullptr);
 
 struct SmplImportOptions {
   std::optional<SmplLayout> layout;            // nullopt: detected from the keys
