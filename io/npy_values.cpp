@@ -87,3 +87,13 @@ double npy_number_at(const std::string& data, const NpyHeader& header, std::size
 }
 
 }  // namespace declash::io
+
+namespace declash::io {
+
+const std::string& npy_c_order_view(const std::string& data, const NpyHeader& header, std::string& scratch) {
+  if (!header.fortran_order || header.shape.size() < 2) return data;
+  scratch = npy_to_c_order(data, header);
+  return scratch;
+}
+
+}  // namespace declash::io

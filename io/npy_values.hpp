@@ -24,3 +24,9 @@ namespace declash::io {
 // Element i of any integer, bool or float array as a double (integers above 2^53 round).
 double npy_number_at(const std::string& data, const NpyHeader& header, std::size_t i);
 }  // namespace declash::io
+
+namespace declash::io {
+// The array's bytes in C order without a copy when they already are (`data` itself), else permuted into
+// `scratch` (returned).
+const std::string& npy_c_order_view(const std::string& data, const NpyHeader& header, std::string& scratch);
+}  // namespace declash::io

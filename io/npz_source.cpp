@@ -131,7 +131,8 @@ void write_npz_source(h5::Id file, const std::string& clip, const std::string& l
     const NpzEntry& e = arrays[m];
     const NpyHeader& h = e.header;
     const std::string object = where + "/" + e.key;
-    std::string bytes = npy_to_c_order(e.data, h);
+    std::string scratch;
+    const std::string* bytes = &npy_c_order_view(e.data, h, scratch);
     std::size_t utf8_size = 0;
     const auto n = static_cast<std::size_t>(h.elements());
     if (h.kind == 'U') {  // UCS-4 -> fixed-size UTF-8, each element null-padded to the longest
@@ -139,15 +140,17 @@ void write_npz_source(h5::Id file, const std::string& clip, const std::string& l
       std::vector<std::string> texts(n);
       for (std::size_t i = 0; i < n; ++i) {
         for (std::size_t c = 0; c < chars; ++c) {
-          const std::uint32_t code = ucs4_at(bytes.data() + i * h.item_size + 4 * c, h.big_endian);
+          const std::uint32_t code = ucs4_at(bytes->data() + i * h.item_size + 4 * c, h.big_endian);
           if (code == 0) break;
           append_utf8(texts[i], code);
         }
         utf8_size = std::max(utf8_size, texts[i].size());
       }
       utf8_size = std::max<std::size_t>(utf8_size, 1);
-      bytes.assign(n * utf8_size, '\0');
-      for (std::size_t i = 0; i < n; ++i) std::memcpy(bytes.data() + i * utf8_size, texts[i].data(), texts[i].size());
+      std::string utf8(n * utf8_size, '\0');
+      for (std::size_t i = 0; i < n; ++i) std::memcpy(utf8.data() + i * utf8_size, texts[i].data(), texts[i].size());
+      scratch = std::move(utf8);
+      bytes = &scratch;
     }
     const Handle type = file_type_of(h, utf8_size, object);
     std::vector<hsize_t> dims(h.shape.begin(), h.shape.end());
@@ -158,7 +161,7 @@ void write_npz_source(h5::Id file, const std::string& clip, const std::string& l
                                                        H5P_DEFAULT),
                                             kWrite, object, "cannot create the dataset");
     if (n > 0)
-      h5::check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()), kWrite, object,
+      h5::check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes->data()), kWrite, object,
                 "write failed");
     h5::write_string_attribute(dataset.get(), "npy_descr", h.descr, kWrite, object);
     int_attribute(dataset.get(), "npy_fortran_order", h.fortran_order ? 1 : 0, object);

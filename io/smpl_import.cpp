@@ -147,8 +147,10 @@ void smpl_poses_to_quats(const std::vector<const NpzEntry*>& pose_arrays, SmplLa
   const std::vector<PoseKey> keys = smpl_pose_keys(layout);
   const std::array<PoseSlot, kSmplJoints> slots = smpl_pose_slots(layout);
   local_rotation.assign(static_cast<std::size_t>(frames) * kSmplJoints * 4, 0.0f);
-  std::vector<std::string> c_order(pose_arrays.size());
-  for (std::size_t k = 0; k < pose_arrays.size(); ++k) c_order[k] = npy_to_c_order(pose_arrays[k]->data, pose_arrays[k]->header);
+  std::vector<std::string> scratch(pose_arrays.size());
+  std::vector<const std::string*> c_order(pose_arrays.size());
+  for (std::size_t k = 0; k < pose_arrays.size(); ++k)
+    c_order[k] = &npy_c_order_view(pose_arrays[k]->data, pose_arrays[k]->header, scratch[k]);
   for (std::int64_t f = 0; f < frames; ++f)
     for (int j = 0; j < kSmplJoints; ++j) {
       float* q = local_rotation.data() + (static_cast<std::size_t>(f) * kSmplJoints + static_cast<std::size_t>(j)) * 4;
@@ -158,7 +160,7 @@ void smpl_poses_to_quats(const std::vector<const NpzEntry*>& pose_arrays, SmplLa
         continue;
       }
       const NpyHeader& h = pose_arrays[static_cast<std::size_t>(s.key)]->header;
-      const std::string& d = c_order[static_cast<std::size_t>(s.key)];
+      const std::string& d = *c_order[static_cast<std::size_t>(s.key)];
       const std::size_t at = static_cast<std::size_t>(f) * static_cast<std::size_t>(keys[static_cast<std::size_t>(s.key)].width) +
                              static_cast<std::size_t>(s.column);
       const std::array<float, 4> r = axis_angle_to_quat(npy_float_at(d, h, at), npy_float_at(d, h, at + 1), npy_float_at(d, h, at + 2));
@@ -179,7 +181,8 @@ SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, cons
     bad(npz.name(), std::string("key '") + key + "' missing");
   };
   const auto check_finite = [&](const NpzEntry& e, int width) {
-    const std::string c = npy_to_c_order(e.data, e.header);
+    std::string scratch;
+    const std::string& c = npy_c_order_view(e.data, e.header, scratch);
     const auto n = static_cast<std::size_t>(e.header.elements());
     for (std::size_t i = 0; i < n; ++i)
       if (!std::isfinite(npy_float_at(c, e.header, i)))
@@ -201,7 +204,8 @@ SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, cons
     const NpzEntry& s = entry("smpl_scaling");
     scale = npy_number_at(s.data, s.header, 0);
   }
-  const std::string t = npy_to_c_order(trans.data, trans.header);
+  std::string scratch;
+  const std::string& t = npy_c_order_view(trans.data, trans.header, scratch);
   out.root_translation.resize(static_cast<std::size_t>(info.frames) * 3);
   for (std::size_t i = 0; i < out.root_translation.size(); ++i) {
     const double root = options.body_model != nullptr ? static_cast<double>(info.offsets[i % 3]) : 0.0;  // the pelvis' rest place
