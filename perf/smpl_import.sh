@@ -38,7 +38,7 @@ PY
 for kind in stored compressed; do
   size=$(du -sh "$work/$kind" | cut -f1)
   echo "== $kind: $clips clips x $frames frames ($size), $threads threads"
-  /usr/bin/time -f "   wall %e s, max RSS %M kB, CPU %P" "$exe" import smpl "$work/$kind" -o "$work/$kind.h5" \
+  /usr/bin/time -f "   wall %e s, user %U s, sys %S s, max RSS %M kB, CPU %P" "$exe" import smpl "$work/$kind" -o "$work/$kind.h5" \
     --threads "$threads" 2>&1 | grep -E "frames of|wall"
 done
 rm -rf "$work"
