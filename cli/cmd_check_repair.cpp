@@ -11,6 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/model_options.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
@@ -25,6 +26,7 @@ namespace {
 
 struct CheckRepairOptions {
   RunOptions run;
+  ModelOptions model;
   std::string input;
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
@@ -49,11 +51,17 @@ void run(CheckRepairOptions& o, bool repair) {
   // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
   io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
   io::Hdf5Reader reader(o.input);
+  // the seed method keeps the paper's pair rule; every other run also skips rest overlaps and degenerate bones
+  const bool seed_method = repair && o.run.params.method == engine::Method::seed;
+  ResolvedModel model = resolve_model(o.model, reader.header().skeleton, o.run.params, !seed_method);
+  add_rigid_pairs(reader, model, o.run.params);
 
   io::WriteOptions write_options;
   write_options.mode = repair ? io::WriteMode::repaired : io::WriteMode::stats_only;
   write_options.command = repair ? "repair" : "check";
   write_options.input_name = std::filesystem::path(o.input).filename().string();
+  write_options.shapes = model.custom ? &model.skeleton : nullptr;
+  write_options.provenance_text = model.provenance;
   std::unique_ptr<engine::FrameSink> sink;
   if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
   else sink = std::make_unique<NullSink>();
@@ -68,6 +76,8 @@ void run(CheckRepairOptions& o, bool repair) {
   pipeline.threads = o.run.threads;
   pipeline.batch_frames = o.run.batch_frames;
   pipeline.shard_frames = o.run.shard_frames;
+  pipeline.shapes = model.custom ? &model.skeleton : nullptr;
+  pipeline.pair_rules = model.rules;
   pipeline.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
   pipeline.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
   progress.update(0, reader.header().num_frames);  // the total, so that computed frames show before a shard is written
@@ -100,6 +110,7 @@ void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("--json", o.json, "Also write the JSON summary here (-: to standard output)");
   add_force_flag(*cmd, o.force);
   add_model_options(*cmd, o.run.params, o.run.checks);
+  add_shape_options(*cmd, o.model, o.run.checks);
   add_repair_options(*cmd, o.run, !repair);
   add_logging_options(*cmd, o.run);
 }

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   add_check_command(app);
   add_repair_command(app);
   add_compare_command(app);
+  add_pairs_command(app);
   add_exit_codes_to_help(app);
 
   if (const auto message = unknown_command_message(app, argc, argv)) {

@@ -50,7 +50,7 @@ BatchModelStore::BatchModelStore(int max_joints) : max_joints_(max_joints) {
   const auto spheres = static_cast<std::size_t>(max_sphere_pairs(max_joints));
   const auto capsules = static_cast<std::size_t>(max_capsule_pairs(max_joints));
   ints_.assign(joints + 2 * spheres + 2 * capsules, 0);
-  floats_.assign(4 * joints + spheres + capsules, 0.0f);
+  floats_.assign(5 * joints + spheres + capsules, 0.0f);
 }
 
 const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& params, bool broadphase) {
@@ -76,13 +76,15 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   std::int32_t* capsule_n = capsule_m + capsules;
   float* offset = floats_.data();
   float* radius = offset + 3 * joints;
-  float* sphere_reach = radius + joints;
+  float* bone_radius = radius + joints;
+  float* sphere_reach = bone_radius + joints;
   float* capsule_reach = sphere_reach + spheres;
 
   for (std::size_t j = 0; j < joints; ++j) {
     parent[j] = skel.joint_parent[j];
     // + 0.0f is exact, so bind() gives the radii of the skeleton bit for bit
     radius[j] = skel.joint_radius[j] + radius_growth;
+    bone_radius[j] = skel.bone_radius[j] + radius_growth;
     for (std::size_t c = 0; c < 3; ++c) offset[3 * j + c] = skel.joint_offset[3 * j + c];
   }
   // reaches are summed in float exactly as the scalar reference sums r_i + r_j
@@ -94,13 +96,14 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   for (std::size_t k = 0; k < capsules; ++k) {
     capsule_m[k] = skel.capsule_pairs[k].m;
     capsule_n[k] = skel.capsule_pairs[k].n;
-    capsule_reach[k] = radius[skel.joint_parent[capsule_m[k]]] + radius[skel.joint_parent[capsule_n[k]]];
+    capsule_reach[k] = bone_radius[capsule_m[k]] + bone_radius[capsule_n[k]];
   }
 
   model_.num_joints = skel.num_joints;
   model_.joint_parent = parent;
   model_.joint_offset = offset;
   model_.joint_radius = radius;
+  model_.bone_radius = bone_radius;
   model_.num_sphere_pairs = static_cast<int>(spheres);
   model_.sphere_i = sphere_i;
   model_.sphere_j = sphere_j;

@@ -31,6 +31,7 @@ struct BatchModel {
   const std::int32_t* joint_parent = nullptr;  // [J], -1 for the root
   const float* joint_offset = nullptr;         // [J*3] rest local translations, meters
   const float* joint_radius = nullptr;         // [J] sphere radii, meters
+  const float* bone_radius = nullptr;          // [J] capsule radius of bone [x_parent(j), x_j], meters; 0 for the root
 
   int num_sphere_pairs = 0;
   const std::int32_t* sphere_i = nullptr;      // [S] joint indices
@@ -40,7 +41,7 @@ struct BatchModel {
   int num_capsule_pairs = 0;
   const std::int32_t* capsule_m = nullptr;     // [C] bone (= child joint) indices
   const std::int32_t* capsule_n = nullptr;
-  const float* capsule_reach = nullptr;        // [C] r_parent(m) + r_parent(n), meters
+  const float* capsule_reach = nullptr;        // [C] bone_radius[m] + bone_radius[n], meters
 
   float lambda = 1.0f;                // weight of the capsule energy
   float step_size = 0.05f;            // eta

@@ -196,7 +196,7 @@ void cull_pairs(const BatchModel& model, BatchState& state, const std::int32_t* 
     grown_box(joint_box, j, j, model.joint_radius[j] + kSlack, layout, sphere_box + j * box_floats);
     if (j == 0) continue;
     const std::size_t p = static_cast<std::size_t>(model.joint_parent[j]);
-    grown_box(joint_box, p, j, model.joint_radius[p] + kSlack, layout, bone_box + j * box_floats);
+    grown_box(joint_box, p, j, model.bone_radius[j] + kSlack, layout, bone_box + j * box_floats);
   }
 
   state.num_live_sphere_pairs = 0;
@@ -223,8 +223,8 @@ void cull_pairs(const BatchModel& model, BatchState& state, const std::int32_t* 
     for (std::size_t ch = 0; ch < layout.chunks; ++ch) {
       if (!live[ch]) continue;
       const std::size_t base = ch * kChunk;
-      tested += frame_overlaps(x + pm * 3 * n + base, x + m * 3 * n + base, model.joint_radius[pm] + kSlack,
-                               x + pn * 3 * n + base, x + mn * 3 * n + base, model.joint_radius[pn] + kSlack,
+      tested += frame_overlaps(x + pm * 3 * n + base, x + m * 3 * n + base, model.bone_radius[m] + kSlack,
+                               x + pn * 3 * n + base, x + mn * 3 * n + base, model.bone_radius[mn] + kSlack,
                                weight + base, n);
     }
   }

@@ -58,6 +58,15 @@ std::string validate_skeleton(const SkeletonSpec& spec) {
   for (std::size_t j = 0; j < spec.joint_radius.size(); ++j)
     if (!std::isfinite(spec.joint_radius[j]) || spec.joint_radius[j] < 0.0f)
       return joint_label(spec, j) + ": sphere radius must be finite and >= 0";
+  if (!spec.bone_radius.empty() && spec.bone_radius.size() != joints)
+    return "expected " + std::to_string(joints) + " capsule radii, got " + std::to_string(spec.bone_radius.size());
+  for (std::size_t j = 0; j < spec.bone_radius.size(); ++j)
+    if (!std::isfinite(spec.bone_radius[j]) || spec.bone_radius[j] < 0.0f)
+      return joint_label(spec, j) + ": capsule radius must be finite and >= 0";
+  if (!spec.joint_collides.empty() && spec.joint_collides.size() != joints)
+    return "expected " + std::to_string(joints) + " sphere collider flags, got " + std::to_string(spec.joint_collides.size());
+  if (!spec.bone_collides.empty() && spec.bone_collides.size() != joints)
+    return "expected " + std::to_string(joints) + " capsule collider flags, got " + std::to_string(spec.bone_collides.size());
   return {};
 }
 
@@ -73,6 +82,10 @@ int tree_distance(const std::vector<std::int32_t>& parent, int i, int j) {
 }
 
 Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
+  return build_skeleton(spec, params, PairRules{});
+}
+
+Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const PairRules& rules) {
   DECLASH_ASSERT(validate_skeleton(spec).empty());
   Skeleton skel;
   skel.num_joints = static_cast<int>(spec.joint_parent.size());
@@ -89,6 +102,10 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
     if (j > 0) skel.bone_length[j] = length;
     skel.joint_radius[j] = spec.joint_radius.empty() ? params.rho * length : spec.joint_radius[j];
   }
+  // capsules: explicit per bone, or the parent's sphere radius (the seed's rule)
+  skel.bone_radius.assign(joints, 0.0f);
+  for (int j = 1; j < joints; ++j)
+    skel.bone_radius[j] = spec.bone_radius.empty() ? skel.joint_radius[skel.joint_parent[j]] : spec.bone_radius[j];
 
   const std::vector<Eigen::Vector3d> rest = rest_positions(skel);
   auto sphere_overlaps_at_rest = [&](int i, int j) {
@@ -99,15 +116,71 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
                                                          rest[skel.joint_parent[n]], rest[n]);
     return closest.distance < double(skel.capsule_radius(m)) + double(skel.capsule_radius(n));
   };
+  auto sphere_collides = [&](int j) { return spec.joint_collides.empty() || spec.joint_collides[j] != 0; };
+  auto capsule_collides = [&](int b) { return spec.bone_collides.empty() || spec.bone_collides[b] != 0; };
+  // a joint on top of its parent, or a bone too short to have a direction: its parent's shape covers it
+  auto degenerate = [&](int j) { return j > 0 && double(skel.bone_length[j]) < double(rules.degenerate_length); };
+  const bool rest_rule = params.exclude_rest_overlaps || rules.rest_overlap;
+
+  // the rules after adjacency and no_shape, in their order; included pairs come back
+  auto decide = [&](const std::string& x, const std::string& y, bool is_degenerate, bool overlaps_at_rest,
+                    std::string& why) {
+    why.clear();
+    PairReason reason = PairReason::active;
+    if (rules.degenerate && is_degenerate) {
+      reason = PairReason::degenerate;
+    } else if (rest_rule && overlaps_at_rest) {
+      reason = PairReason::rest_overlap;
+    } else {
+      for (const PairPattern& p : rules.rigid)
+        if (pair_pattern_matches(p, x, y)) {
+          reason = PairReason::rigid;
+          why = p.why;
+          break;
+        }
+      if (reason == PairReason::active)
+        for (const PairPattern& p : rules.exclude)
+          if (pair_pattern_matches(p, x, y)) {
+            reason = PairReason::excluded;
+            why = p.why;
+            break;
+          }
+    }
+    return reason;
+  };
+  auto included = [&](const std::string& x, const std::string& y, std::string& why) {
+    for (const PairPattern& p : rules.include)
+      if (pair_pattern_matches(p, x, y)) {
+        why = p.why;
+        return true;
+      }
+    return false;
+  };
 
   // joint pairs: far enough apart in the tree, and never siblings (they sit side by side by construction)
   for (int i = 0; i < joints; ++i) {
     for (int j = i + 1; j < joints; ++j) {
       const bool siblings = i > 0 && skel.joint_parent[i] == skel.joint_parent[j];
-      if (siblings || tree_distance(skel.joint_parent, i, j) <= params.exclude_depth) continue;
-      if (params.exclude_rest_overlaps && sphere_overlaps_at_rest(i, j)) {
-        skel.rest_excluded_sphere_pairs.push_back({i, j});
+      if (siblings || tree_distance(skel.joint_parent, i, j) <= params.exclude_depth) {
+        skel.excluded_pairs.push_back({false, i, j, PairReason::adjacent, {}});
         continue;
+      }
+      if (!sphere_collides(i) || !sphere_collides(j)) {
+        skel.excluded_pairs.push_back({false, i, j, PairReason::no_shape, {}});
+        continue;
+      }
+      std::string why;
+      const std::string x = skel.joint_name[i], y = skel.joint_name[j];
+      const bool rest_overlap = rest_rule && sphere_overlaps_at_rest(i, j);
+      const PairReason reason = decide(x, y, degenerate(i) || degenerate(j), rest_overlap, why);
+      if (reason != PairReason::active) {
+        std::string include_why;
+        if (!included(x, y, include_why)) {
+          if (reason == PairReason::rest_overlap) skel.rest_excluded_sphere_pairs.push_back({i, j});
+          skel.excluded_pairs.push_back({false, i, j, reason, why});
+          continue;
+        }
+        skel.included_pairs.push_back({false, i, j, reason, include_why});
       }
       skel.sphere_pairs.push_back({i, j});
     }
@@ -115,15 +188,37 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
   // bone pairs that share no joint
   for (int m = 1; m < joints; ++m) {
     for (int n = m + 1; n < joints; ++n) {
-      if (bones_share_joint(skel.joint_parent, m, n)) continue;
-      if (params.exclude_rest_overlaps && capsule_overlaps_at_rest(m, n)) {
-        skel.rest_excluded_capsule_pairs.push_back({m, n});
+      if (bones_share_joint(skel.joint_parent, m, n)) {
+        skel.excluded_pairs.push_back({true, m, n, PairReason::adjacent, {}});
         continue;
+      }
+      if (!capsule_collides(m) || !capsule_collides(n)) {
+        skel.excluded_pairs.push_back({true, m, n, PairReason::no_shape, {}});
+        continue;
+      }
+      std::string why;
+      const std::string x = capsule_name(skel, m), y = capsule_name(skel, n);
+      const bool rest_overlap = rest_rule && capsule_overlaps_at_rest(m, n);
+      const PairReason reason = decide(x, y, degenerate(m) || degenerate(n), rest_overlap, why);
+      if (reason != PairReason::active) {
+        std::string include_why;
+        if (!included(x, y, include_why)) {
+          if (reason == PairReason::rest_overlap) skel.rest_excluded_capsule_pairs.push_back({m, n});
+          skel.excluded_pairs.push_back({true, m, n, reason, why});
+          continue;
+        }
+        skel.included_pairs.push_back({true, m, n, reason, include_why});
       }
       skel.capsule_pairs.push_back({m, n});
     }
   }
   return skel;
+}
+
+std::string sphere_name(const Skeleton& skel, int joint) { return skel.joint_name[joint]; }
+
+std::string capsule_name(const Skeleton& skel, int bone) {
+  return skel.joint_name[skel.joint_parent[bone]] + "-" + skel.joint_name[bone];
 }
 
 std::string pair_name(const Skeleton& skel, int k) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/pair_rules.hpp"
 #include "engine/params.hpp"
 
 namespace declash::engine {
@@ -16,6 +17,22 @@ struct SkeletonSpec {
   std::vector<std::int32_t> joint_parent;  // [J], -1 for the root (joint 0), parents before children
   std::vector<float> joint_offset;       // [J*3] rest local translations, meters; joint 0's is the rest root offset
   std::vector<float> joint_radius;       // [J] explicit sphere radii (meters), or empty for the rho rule
+  // [J] explicit capsule radius of bone j (the segment [x_parent(j), x_j]), meters; entry 0 (the root,
+  // no bone) is ignored. Empty: each bone takes its parent's sphere radius, as the seed does.
+  std::vector<float> bone_radius;
+  // [J] 0: joint j's sphere / bone j's capsule is no collider (shape "none"); empty: every shape collides.
+  // Not stored in a file (a file stores radii); set by resolve_shapes for a run.
+  std::vector<std::uint8_t> joint_collides;
+  std::vector<std::uint8_t> bone_collides;
+};
+
+// A pair left out of the tables, and the rule that left it out (engine/pair_rules.hpp).
+struct ExcludedPair {
+  bool capsule = false;  // false: joints a, b (spheres); true: bones a, b (capsules)
+  std::int32_t a = 0;
+  std::int32_t b = 0;
+  PairReason reason = PairReason::adjacent;
+  std::string why;       // the matching rule's text (SRDF reason, pattern), or empty
 };
 
 // A pair of joints tested as spheres.
@@ -44,6 +61,7 @@ struct Skeleton {
   std::vector<std::int32_t> joint_parent;
   std::vector<float> joint_offset;   // [J*3]
   std::vector<float> joint_radius;   // [J] sphere radius, meters
+  std::vector<float> bone_radius;    // [J] capsule radius of bone j, meters; 0 for the root (no bone)
   std::vector<float> bone_length;    // [J] |offset_j| for non-root joints, 0 for the root
 
   std::vector<JointPair> sphere_pairs;   // tree distance > exclude_depth, never siblings
@@ -51,13 +69,23 @@ struct Skeleton {
   // pairs removed because they overlap in the rest pose (only with Params::exclude_rest_overlaps)
   std::vector<JointPair> rest_excluded_sphere_pairs;
   std::vector<BonePair> rest_excluded_capsule_pairs;
+  // every pair not in the tables with its reason, spheres then capsules, in index order
+  std::vector<ExcludedPair> excluded_pairs;
+  // pairs an include rule brought back (they are in the tables; listed for the pair table)
+  std::vector<ExcludedPair> included_pairs;
 
-  float capsule_radius(int bone) const { return joint_radius[joint_parent[bone]]; }
+  float capsule_radius(int bone) const { return bone_radius[bone]; }
   int num_pairs() const { return static_cast<int>(sphere_pairs.size() + capsule_pairs.size()); }
 };
 
 // Builds radii and pair tables. Precondition: validate_skeleton(spec) is empty (asserted).
+// Rest-overlap exclusion is on when params.exclude_rest_overlaps or rules.rest_overlap is.
 Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params);
+Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const PairRules& rules);
+
+// Shape names of the pair table: the joint's name for a sphere, "Parent-Child" for bone b's capsule.
+std::string sphere_name(const Skeleton& skel, int joint);
+std::string capsule_name(const Skeleton& skel, int bone);
 
 // Human-readable name of pair index k in [0, num_pairs()): sphere pairs first, then capsule pairs,
 // e.g. "L_Knee ~ R_Knee" or "L_Hip-L_Knee ~ R_Hip-R_Knee".

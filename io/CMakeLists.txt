@@ -7,3 +7,9 @@ add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
 target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
+
+# the shapes file (JSON, nlohmann-json3-dev) and SRDF pair tables (XML, libpugixml-dev): header-only and
+# one small library, both maintained Debian packages
+find_package(nlohmann_json 3 REQUIRED)
+find_package(pugixml REQUIRED)
+target_link_libraries(declash_io PRIVATE nlohmann_json::nlohmann_json pugixml::pugixml)

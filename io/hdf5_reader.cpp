@@ -319,6 +319,12 @@ void read_skeleton(const Validator& v, engine::SkeletonSpec& spec) {
       v.reject("/skeleton/sphere_radius", problem);
     refuse_absurd_lengths(v, "/skeleton/sphere_radius", spec.joint_radius, 1, spec.joint_name);
   }
+  if (v.exists("/skeleton/capsule_radius")) {
+    spec.bone_radius = v.floats("/skeleton/capsule_radius", {{joints, "J"}}, dims);
+    if (std::string problem = engine::validate_skeleton(spec); !problem.empty())
+      v.reject("/skeleton/capsule_radius", problem);
+    refuse_absurd_lengths(v, "/skeleton/capsule_radius", spec.bone_radius, 1, spec.joint_name);
+  }
 }
 
 void read_clips(const Validator& v, engine::MotionHeader& header) {

@@ -118,6 +118,7 @@ struct Hdf5Writer::Impl {
                         hsize_t row_b, int rank, const float* data, const std::string& object);
   void write_statistics(const engine::RunSummary& summary);
   void write_provenance(const engine::RunSummary* summary);
+  void write_shapes(const engine::SkeletonSpec& shapes);
   void close_all();
 };
 
@@ -212,6 +213,9 @@ void Hdf5Writer::Impl::write_new_layout() {
     if (!skel.joint_radius.empty())
       write_array(group.get(), "sphere_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, skel.joint_radius.data(),
                   "/skeleton/sphere_radius");
+    if (!skel.bone_radius.empty())
+      write_array(group.get(), "capsule_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, skel.bone_radius.data(),
+                  "/skeleton/capsule_radius");
   }
   {
     const std::size_t clips = header.clips.size();
@@ -247,12 +251,30 @@ void Hdf5Writer::Impl::write_new_layout() {
   }
 }
 
+// the run's radii over the copied /skeleton: a file records the shapes its statistics were computed with
+void Hdf5Writer::Impl::write_shapes(const engine::SkeletonSpec& shapes) {
+  const Handle group = h5::check_handle(H5Gopen2(file.get(), "skeleton", H5P_DEFAULT), kWrite, where("/skeleton"),
+                                        "cannot open the copied group");
+  const auto joints = static_cast<hsize_t>(shapes.joint_parent.size());
+  for (const char* name : {"sphere_radius", "capsule_radius"})
+    if (H5Lexists(group.get(), name, H5P_DEFAULT) > 0)
+      h5::check(H5Ldelete(group.get(), name, H5P_DEFAULT), kWrite, where(std::string("/skeleton/") + name),
+                "cannot replace");
+  if (!shapes.joint_radius.empty())
+    write_array(group.get(), "sphere_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, shapes.joint_radius.data(),
+                "/skeleton/sphere_radius");
+  if (!shapes.bone_radius.empty())
+    write_array(group.get(), "capsule_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, shapes.bone_radius.data(),
+                "/skeleton/capsule_radius");
+}
+
 // everything of the input but the regenerated roots, then /frames with the input's storage settings
 void Hdf5Writer::Impl::write_derived_layout() {
   const hid_t source = input->file.get();
   h5::copy_attributes(source, file.get(), where("/"));
   for (const std::string& name : h5::link_names(source, where("/")))
     if (!is_regenerated(name)) h5::copy_link(source, file.get(), name, where("/" + name));
+  if (options.shapes != nullptr) write_shapes(*options.shapes);
   if (!writes_frames()) return;
 
   const Handle source_frames = h5::check_handle(H5Gopen2(source, "frames", H5P_DEFAULT), kWrite, where("/frames"),
@@ -463,6 +485,7 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
   h5::write_string_attribute(g, "input_file", std::filesystem::path(input_file).filename().string(), kWrite, context);
   h5::write_string_attribute(g, "input_checksum", hex16(summary->input_checksum), kWrite, context);
   h5::write_string_attribute(g, "created", created_time(), kWrite, context);
+  for (const auto& [name, text] : options.provenance_text) h5::write_string_attribute(g, name.c_str(), text, kWrite, context);
 }
 
 void Hdf5Writer::Impl::close_all() {

@@ -6,6 +6,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/pipeline/frame_io.hpp"
 #include "engine/pipeline/run_summary.hpp"
@@ -26,6 +28,11 @@ struct WriteOptions {
   FrameLayout layout;
   std::string command;     // "generate", "import", "check", "repair": recorded in /provenance
   std::string input_name;  // input file name recorded in /provenance (empty for generate)
+  // the collision shapes of the run (null: the input's radii stand): their explicit radii replace the
+  // input's /skeleton/sphere_radius and /skeleton/capsule_radius in a derived file
+  const engine::SkeletonSpec* shapes = nullptr;
+  // further /provenance string attributes (name, text): the shapes and pair rules a run used
+  std::vector<std::pair<std::string, std::string>> provenance_text;
 };
 
 class Hdf5Writer final : public engine::FrameSink {

@@ -7,6 +7,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3-h5py python3-numpy hdf5-tools
   clang libclang-rt-14-dev
+  nlohmann-json3-dev libpugixml-dev
 )
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi

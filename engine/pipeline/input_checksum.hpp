@@ -61,6 +61,7 @@ class InputChecksum {
     skeleton_.add_bytes(s.joint_parent.data(), s.joint_parent.size() * sizeof(std::int32_t));
     skeleton_.add_bytes(s.joint_offset.data(), s.joint_offset.size() * sizeof(float));
     skeleton_.add_bytes(s.joint_radius.data(), s.joint_radius.size() * sizeof(float));
+    skeleton_.add_bytes(s.bone_radius.data(), s.bone_radius.size() * sizeof(float));  // nothing when absent
     skeleton_.add_bytes(header.clip_joint_offset.data(), header.clip_joint_offset.size() * sizeof(float));
   }
 

@@ -59,7 +59,8 @@ class ShardRunner {
  public:
   ShardRunner(const MotionHeader& header, const Params& params, const PipelineOptions& options)
       : header_(header), params_(params), options_(options), segments_(header),
-        skeletons_(build_clip_skeletons(header, params)), base_(build_skeleton(header.skeleton, params)),
+        skeletons_(build_clip_skeletons(header, params, options.pair_rules)),
+        base_(build_skeleton(header.skeleton, params, options.pair_rules)),
         context_(options.repair ? context_frames(params) : 0) {
     const int workers = tbb::this_task_arena::max_concurrency();
     for (int w = 0; w < workers; ++w)
@@ -184,8 +185,8 @@ int context_frames(const Params& params) {
   return params.method == Method::separate && params.falloff_frames > 0 ? params.falloff_frames + kSmoothingRadius : 0;
 }
 
-std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params) {
-  const Skeleton base = build_skeleton(header.skeleton, params);
+std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params, const PairRules& rules) {
+  const Skeleton base = build_skeleton(header.skeleton, params, rules);
   std::vector<Skeleton> skeletons;
   const std::size_t per_clip = static_cast<std::size_t>(header.num_joints()) * 3;
   for (std::size_t k = 0; k < header.clips.size(); ++k) {
@@ -196,12 +197,14 @@ std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Par
     SkeletonSpec spec = header.skeleton;
     spec.joint_offset.assign(header.clip_joint_offset.begin() + static_cast<std::ptrdiff_t>(k * per_clip),
                              header.clip_joint_offset.begin() + static_cast<std::ptrdiff_t>((k + 1) * per_clip));
-    Skeleton skel = build_skeleton(spec, params);
+    Skeleton skel = build_skeleton(spec, params, rules);
     // same pairs as the base skeleton, so pair statistics add up across clips
     skel.sphere_pairs = base.sphere_pairs;
     skel.capsule_pairs = base.capsule_pairs;
     skel.rest_excluded_sphere_pairs = base.rest_excluded_sphere_pairs;
     skel.rest_excluded_capsule_pairs = base.rest_excluded_capsule_pairs;
+    skel.excluded_pairs = base.excluded_pairs;
+    skel.included_pairs = base.included_pairs;
     skeletons.push_back(std::move(skel));
   }
   return skeletons;
@@ -215,7 +218,13 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
   const std::int64_t chunk = std::max<std::int64_t>(1, source.chunk_frames());
   const std::int64_t shard = std::max<std::int64_t>(1, (options.shard_frames + chunk - 1) / chunk) * chunk;
 
-  ShardRunner runner(header, params, options);
+  // the model's skeleton: the run's shapes over the file's (the checksum below still hashes the input's)
+  MotionHeader model_header;
+  if (options.shapes != nullptr) {
+    model_header = header;
+    model_header.skeleton = *options.shapes;
+  }
+  ShardRunner runner(options.shapes != nullptr ? model_header : header, params, options);
   const Skeleton& base = runner.base();
   const int context = runner.context();
   const std::size_t pairs = static_cast<std::size_t>(base.num_pairs());

@@ -9,6 +9,7 @@
 #include <functional>
 #include <vector>
 
+#include "engine/pair_rules.hpp"
 #include "engine/params.hpp"
 #include "engine/pipeline/frame_io.hpp"
 #include "engine/pipeline/run_summary.hpp"
@@ -26,6 +27,10 @@ struct PipelineOptions {
   // called from the worker threads, concurrently and in any order, with the number of frames just computed
   // (detection and context-free repair only; every few batches), so progress can move inside a long shard
   std::function<void(std::int64_t)> frames_computed;
+  // the collision model beyond Params: a skeleton whose radii (and collider flags) replace the source's
+  // (null: the source's own, or the rho rule), and the pair rules (engine/pair_rules.hpp)
+  const SkeletonSpec* shapes = nullptr;
+  PairRules pair_rules;
 };
 
 // Runs the whole dataset from source to sink and returns what it found; sink.finish() has been called
@@ -35,7 +40,8 @@ RunSummary run_pipeline(FrameSource& source, FrameSink& sink, const Params& para
 
 // Skeleton of every clip (per-clip bone offsets where the header has them), all sharing the base
 // skeleton's pair tables so that pair indices mean the same pair in every clip.
-std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params);
+std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params,
+                                           const PairRules& rules = {});
 
 // Frames of temporal context a repair method needs on each side of a shard (0 for seed; detection needs none).
 int context_frames(const Params& params);

@@ -81,7 +81,8 @@ inline double fk_distance_rounding(const engine::Skeleton& skel) {
   for (int j = 1; j < skel.num_joints; ++j) {
     const auto p = static_cast<std::size_t>(skel.joint_parent[static_cast<std::size_t>(j)]);
     const auto at = static_cast<std::size_t>(j);
-    reach[at] = reach[p] + double(skel.bone_length[at]) + double(skel.joint_radius[at]);
+    reach[at] = reach[p] + double(skel.bone_length[at]) +
+                std::max(double(skel.joint_radius[at]), double(skel.bone_radius[at]));
     depth[at] = depth[p] + 1;
     largest_reach = std::max(largest_reach, reach[at]);
     deepest = std::max(deepest, depth[at]);

@@ -128,6 +128,10 @@ TEST(BroadphaseBatch, BroadphaseFindsSameCandidatesAsAllPairs) {
   expect_candidates_cover_all_pairs(fixtures::robot(), 802);
 }
 
+TEST(BroadphaseBatch, OwnCapsuleRadiiFindSameCandidatesAsAllPairs) {
+  expect_candidates_cover_all_pairs(fixtures::smpl24_own_capsules(803), 803);
+}
+
 TEST(BroadphaseBatch, ChunksWithoutSurvivorsAreSkippedAndPaddingIsNotCounted) {
   // every frame is the rest pose of the robot: a chunk's liveness is the rest pose's, per pair
   const Skeleton skel = fixtures::robot();

@@ -36,6 +36,8 @@ void expect_energy_matches(const Skeleton& skel, unsigned seed) {
   Skeleton shrunk = skel, grown = skel;
   for (float& r : shrunk.joint_radius) r = static_cast<float>(double(r) - delta);
   for (float& r : grown.joint_radius) r = static_cast<float>(double(r) + delta);
+  for (float& r : shrunk.bone_radius) r = static_cast<float>(double(r) - delta);
+  for (float& r : grown.bone_radius) r = static_cast<float>(double(r) + delta);
   int colliding = 0;
   std::vector<std::int64_t> sure_hits(hits.size(), 0), maybe_hits(hits.size(), 0);
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
@@ -165,6 +167,12 @@ void expect_gradient_matches(const Skeleton& skel, unsigned seed) {
 TEST(EnergyBatch, BatchedGradientMatchesScalarReference) {
   expect_gradient_matches(fixtures::smpl24(), 301);
   expect_gradient_matches(fixtures::robot(), 302);
+}
+
+// capsule radii of their own (not the parent's sphere) reach every kernel as the reference sees them
+TEST(EnergyBatch, OwnCapsuleRadiiMatchScalarReference) {
+  expect_energy_matches(fixtures::smpl24_own_capsules(203), 203);
+  expect_gradient_matches(fixtures::smpl24_own_capsules(303), 303);
 }
 
 TEST(EnergyBatch, BatchedGradientMatchesCentralDifferencesInFloat) {

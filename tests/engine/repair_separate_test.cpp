@@ -25,6 +25,7 @@ Params separate_params(int falloff = 0) {
 // the skeleton whose plain energy is the optimiser's: every radius grown by margin / 2
 Skeleton inflated_skeleton(Skeleton skel, float margin) {
   for (float& r : skel.joint_radius) r += 0.5f * margin;
+  for (float& r : skel.bone_radius) r += 0.5f * margin;
   return skel;
 }
 

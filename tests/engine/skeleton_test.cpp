@@ -105,3 +105,89 @@ TEST(Skeleton, RestOverlapRuleListsWhatItExcludes) {
 
 }  // namespace
 }  // namespace declash::engine
+
+namespace declash::engine {
+namespace {
+
+const ExcludedPair* find_excluded(const Skeleton& s, bool capsule, int a, int b) {
+  for (const ExcludedPair& e : s.excluded_pairs)
+    if (e.capsule == capsule && ((e.a == a && e.b == b) || (e.a == b && e.b == a))) return &e;
+  return nullptr;
+}
+
+// every pair of the kind is either tested or excluded with one reason, never both, never lost
+void expect_partition(const Skeleton& s) {
+  const int joints = s.num_joints;
+  EXPECT_EQ(s.sphere_pairs.size() + s.capsule_pairs.size() + s.excluded_pairs.size(),
+            static_cast<std::size_t>(joints * (joints - 1) / 2 + (joints - 1) * (joints - 2) / 2));
+}
+
+TEST(PairRules, EveryPairIsTestedOrExcludedWithOneReason) {
+  expect_partition(build_skeleton(small_body(), Params{}));
+  PairRules rules;
+  rules.degenerate = true;
+  rules.rest_overlap = true;
+  expect_partition(build_skeleton(small_body(), Params{}, rules));
+}
+
+TEST(PairRules, DegenerateBonesAndCoincidentJointsAreExcludedWithTheirReason) {
+  // a zero-length bone under the pelvis (as CMU's LHipJoint): its capsule is a point on the pelvis
+  SkeletonSpec spec = small_body();
+  spec.joint_name.push_back("hip_dup");
+  spec.joint_parent.push_back(0);
+  spec.joint_offset.insert(spec.joint_offset.end(), {0.0f, 0.0f, 0.0f});
+  spec.joint_name.push_back("leg_dup");
+  spec.joint_parent.push_back(7);
+  spec.joint_offset.insert(spec.joint_offset.end(), {0.0f, 0.0f, -0.4f});
+  const Skeleton seed = build_skeleton(spec, Params{});
+  PairRules rules;
+  rules.degenerate = true;
+  const Skeleton s = build_skeleton(spec, Params{}, rules);
+  expect_partition(s);
+  // bone 7 (pelvis-hip_dup) against the knee bone 4: tested by the seed, degenerate now
+  EXPECT_TRUE(has_capsule_pair(seed, 4, 7));
+  EXPECT_FALSE(has_capsule_pair(s, 4, 7));
+  const ExcludedPair* e = find_excluded(s, true, 4, 7);
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->reason, PairReason::degenerate);
+  // a sound bone below it still collides
+  EXPECT_TRUE(has_capsule_pair(s, 4, 8));
+}
+
+TEST(PairRules, ExcludeAndIncludeByNameAndGlob) {
+  PairRules rules;
+  rules.exclude.push_back({"knee_*", "knee_*", "user"});
+  rules.exclude.push_back({"hip_l-knee_l", "hip_r-knee_r", "srdf: Never"});
+  const Skeleton s = build_skeleton(small_body(), Params{}, rules);
+  expect_partition(s);
+  EXPECT_FALSE(has_sphere_pair(s, 4, 6));
+  EXPECT_FALSE(has_capsule_pair(s, 4, 6));
+  ASSERT_NE(find_excluded(s, false, 4, 6), nullptr);
+  EXPECT_EQ(find_excluded(s, false, 4, 6)->why, "user");
+  EXPECT_EQ(find_excluded(s, true, 4, 6)->why, "srdf: Never");
+  EXPECT_TRUE(has_sphere_pair(s, 2, 4));  // untouched pairs stay
+  // an include brings an excluded pair back, but never an adjacent one
+  rules.include.push_back({"knee_l", "knee_r", "user"});
+  rules.include.push_back({"pelvis", "spine", "user"});
+  const Skeleton back = build_skeleton(small_body(), Params{}, rules);
+  EXPECT_TRUE(has_sphere_pair(back, 4, 6));
+  EXPECT_FALSE(has_sphere_pair(back, 0, 1));
+  EXPECT_EQ(back.included_pairs.size(), 1u);
+}
+
+TEST(PairRules, OwnCapsuleRadiiDecideRestOverlaps) {
+  // the thighs' capsules alone made thick: they overlap at rest, the spheres do not
+  SkeletonSpec spec = small_body();
+  spec.bone_radius.assign(spec.joint_parent.size(), 0.01f);
+  spec.bone_radius[4] = spec.bone_radius[6] = 0.15f;
+  PairRules rules;
+  rules.rest_overlap = true;
+  const Skeleton s = build_skeleton(spec, Params{}, rules);
+  EXPECT_FLOAT_EQ(s.capsule_radius(4), 0.15f);
+  ASSERT_NE(find_excluded(s, true, 4, 6), nullptr);
+  EXPECT_EQ(find_excluded(s, true, 4, 6)->reason, PairReason::rest_overlap);
+  EXPECT_TRUE(has_sphere_pair(s, 4, 6));
+}
+
+}  // namespace
+}  // namespace declash::engine

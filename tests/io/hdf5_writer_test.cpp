@@ -95,6 +95,7 @@ void expect_same_motion(const engine::MotionData& got, const engine::MotionData&
   EXPECT_EQ(got.header.skeleton.joint_parent, want.header.skeleton.joint_parent);
   EXPECT_EQ(got.header.skeleton.joint_offset, want.header.skeleton.joint_offset);
   EXPECT_EQ(got.header.skeleton.joint_radius, want.header.skeleton.joint_radius);
+  EXPECT_EQ(got.header.skeleton.bone_radius, want.header.skeleton.bone_radius);
   EXPECT_EQ(got.header.clip_joint_offset, want.header.clip_joint_offset);
   EXPECT_EQ(got.header.num_frames, want.header.num_frames);
   ASSERT_EQ(got.header.clips.size(), want.header.clips.size());
@@ -123,6 +124,9 @@ TEST(Hdf5Writer, RoundTripsThroughTheReader) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   engine::MotionData data = testing::random_motion(seed, {45, 0, 70}, true);
   data.header.skeleton.joint_radius.assign(24, 0.03f);
+  // capsule radii of their own (format v1's optional /skeleton/capsule_radius) round-trip too
+  data.header.skeleton.bone_radius.assign(24, 0.02f);
+  data.header.skeleton.bone_radius[5] = 0.0625f;
   data.header.clips[1].name = "caf\u00e9_\u00fcber";  // non-ASCII UTF-8 survives
   TempDir dir;
   for (QuatOrder order : {QuatOrder::xyzw, QuatOrder::wxyz}) {

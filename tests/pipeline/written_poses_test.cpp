@@ -25,6 +25,7 @@ namespace {
 
 Skeleton with_radii_grown(Skeleton skel, double by) {
   for (float& r : skel.joint_radius) r = static_cast<float>(double(r) + by);
+  for (float& r : skel.bone_radius) r = static_cast<float>(double(r) + by);
   return skel;
 }
 

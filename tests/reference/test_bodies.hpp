@@ -76,6 +76,19 @@ inline engine::Skeleton smpl24(const engine::Params& params = {}) {
 inline engine::Skeleton robot(const engine::Params& params = {}) {
   return engine::build_skeleton(datasets::robot_skeleton(), params);
 }
+// The SMPL-like body with seeded radii of its own for every sphere and every capsule (not the parent's
+// sphere), so that a kernel still tying a capsule to its parent's sphere disagrees with the reference.
+inline engine::Skeleton smpl24_own_capsules(unsigned seed, const engine::Params& params = {}) {
+  engine::SkeletonSpec spec = datasets::smpl24_skeleton();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> radius(0.003f, 0.03f);
+  const std::size_t joints = spec.joint_parent.size();
+  spec.joint_radius.resize(joints);
+  spec.bone_radius.assign(joints, 0.0f);
+  for (std::size_t j = 0; j < joints; ++j) spec.joint_radius[j] = radius(rng);
+  for (std::size_t j = 1; j < joints; ++j) spec.bone_radius[j] = radius(rng);
+  return engine::build_skeleton(spec, params);
+}
 
 // ---- random rotations ----------------------------------------------------------------------------
 
