@@ -105,9 +105,13 @@ void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const en
   const std::int64_t frames = source.header().num_frames;
   const std::int64_t samples = std::min<std::int64_t>(frames, 256);
   engine::FrameBlock block;
-  for (std::int64_t i = 0; i < samples; ++i) {
-    source.read(i * frames / samples, 1, block);
-    range.add_frame(block.local_rotation.data());
+  try {
+    for (std::int64_t i = 0; i < samples; ++i) {
+      source.read(i * frames / samples, 1, block);
+      range.add_frame(block.local_rotation.data());
+    }
+  } catch (const io::Error&) {
+    return;  // a bad frame: the run itself reports it, naming the first one, as without this sample
   }
   constexpr double kTolerance = 1e-3;  // meters
   const std::vector<engine::PairPattern> rigid = range.rigid_pairs(kTolerance);

@@ -146,8 +146,10 @@ TEST_F(Messages, OneClipIsSingular) {
 }
 
 TEST_F(Messages, PairCollidingInEveryFrameIsNamedWithItsLikelyCauseAndFlag) {
-  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose
-  const ProcessResult r = declash({"check", file("in.h5"), "--rho", "0.3", "--json", file("fat.json")});
+  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose. The
+  // rest-overlap rule is on by default since issue 13, so the seed's rule is asked for explicitly
+  const ProcessResult r =
+      declash({"check", file("in.h5"), "--rho", "0.3", "--keep-rest-overlaps", "--json", file("fat.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("in (nearly) every frame checked"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("overlaps in the rest pose"), std::string::npos) << r.out;
@@ -157,6 +159,10 @@ TEST_F(Messages, PairCollidingInEveryFrameIsNamedWithItsLikelyCauseAndFlag) {
   // at the default radius no pair collides in 95 % of the frames of this corpus
   const ProcessResult normal = declash({"check", file("in.h5")});
   EXPECT_EQ(normal.out.find("every frame checked"), std::string::npos) << normal.out;
+  // with the default rules the pairs that overlap at rest are not tested: no such note
+  const ProcessResult defaults = declash({"check", file("in.h5"), "--rho", "0.3"});
+  ASSERT_EQ(defaults.exit_code, 0) << defaults.err;
+  EXPECT_EQ(defaults.out.find("overlaps in the rest pose"), std::string::npos) << defaults.out;
 }
 
 TEST_F(Messages, CompareJudgesARepairWithTheModelItRecorded) {
