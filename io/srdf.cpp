@@ -34,7 +34,7 @@ std::string format_srdf(const std::string& robot_name, const std::vector<SrdfPai
   pugi::xml_document doc;
   pugi::xml_node decl = doc.append_child(pugi::node_declaration);
   decl.append_attribute("version") = "1.0";
-  doc.append_child(pugi::node_comment).set_value(" pairs declash does not test (declash pairs --srdf); edit and pass back with --pairs ");
+  doc.append_child(pugi::node_comment).set_value(" pairs declash does not test (written by declash pairs); edit them and give the file back to check or repair ");
   pugi::xml_node robot = doc.append_child("robot");
   robot.append_attribute("name") = robot_name.c_str();
   for (const SrdfPair& p : pairs) {
