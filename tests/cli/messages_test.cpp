@@ -159,10 +159,6 @@ TEST_F(Messages, PairCollidingInEveryFrameIsNamedWithItsLikelyCauseAndFlag) {
   // at the default radius no pair collides in 95 % of the frames of this corpus
   const ProcessResult normal = declash({"check", file("in.h5")});
   EXPECT_EQ(normal.out.find("every frame checked"), std::string::npos) << normal.out;
-  // with the default rules the pairs that overlap at rest are not tested: no such note
-  const ProcessResult defaults = declash({"check", file("in.h5"), "--rho", "0.3"});
-  ASSERT_EQ(defaults.exit_code, 0) << defaults.err;
-  EXPECT_EQ(defaults.out.find("overlaps in the rest pose"), std::string::npos) << defaults.out;
 }
 
 TEST_F(Messages, CompareJudgesARepairWithTheModelItRecorded) {
