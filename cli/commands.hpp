@@ -17,5 +17,6 @@ void add_report_command(CLI::App& app);
 // import smpl / export smpl (cmd_smpl.cpp), registered under the import and export commands
 void add_import_smpl_command(CLI::App& import);
 void add_export_smpl_command(CLI::App& exp);
+void add_pairs_command(CLI::App& app);
 
 }  // namespace declash::cli

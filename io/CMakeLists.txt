@@ -11,3 +11,9 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
+
+# the shapes file (JSON, nlohmann-json3-dev) and SRDF pair tables (XML, libpugixml-dev): header-only and
+# one small library, both maintained Debian packages
+find_package(nlohmann_json 3 REQUIRED)
+find_package(pugixml REQUIRED)
+target_link_libraries(declash_io PRIVATE nlohmann_json::nlohmann_json pugixml::pugixml)

@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/pipeline/frame_io.hpp"
 #include "engine/pipeline/run_summary.hpp"
@@ -31,6 +33,11 @@ struct WriteOptions {
   // A new file only: writes more objects (an importer's /source group) into the open file, given the
   // file and the group and dataset creation property lists (no time stamps, so the bytes stay the same).
   std::function<void(h5::Id file, h5::Id gcpl, h5::Id dcpl, const std::string& path)> write_extra;
+  // the collision shapes of the run (null: the input's radii stand): their explicit radii replace the
+  // input's /skeleton/sphere_radius and /skeleton/capsule_radius in a derived file
+  const engine::SkeletonSpec* shapes = nullptr;
+  // further /provenance string attributes (name, text): the shapes and pair rules a run used
+  std::vector<std::pair<std::string, std::string>> provenance_text;
 };
 
 class Hdf5Writer final : public engine::FrameSink {

@@ -9,6 +9,7 @@ packages=(
   python3-h5py python3-numpy hdf5-tools
   chromium
   clang libclang-rt-14-dev
+  nlohmann-json3-dev libpugixml-dev
 )
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi

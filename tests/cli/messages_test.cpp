@@ -146,8 +146,10 @@ TEST_F(Messages, OneClipIsSingular) {
 }
 
 TEST_F(Messages, PairCollidingInEveryFrameIsNamedWithItsLikelyCauseAndFlag) {
-  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose
-  const ProcessResult r = declash({"check", file("in.h5"), "--rho", "0.3", "--json", file("fat.json")});
+  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose. The
+  // rest-overlap rule is on by default since issue 13, so the seed's rule is asked for explicitly
+  const ProcessResult r =
+      declash({"check", file("in.h5"), "--rho", "0.3", "--keep-rest-overlaps", "--json", file("fat.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("in (nearly) every frame checked"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("overlaps in the rest pose"), std::string::npos) << r.out;
