@@ -4,7 +4,7 @@ find_package(fmt REQUIRED)
 file(GLOB DECLASH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM DECLASH_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(declash_cli STATIC ${DECLASH_CLI_SOURCES})
-target_link_libraries(declash_cli PUBLIC declash_pipeline declash_io declash_datasets CLI11::CLI11 spdlog::spdlog
+target_link_libraries(declash_cli PUBLIC declash_pipeline declash_report declash_io declash_datasets CLI11::CLI11 spdlog::spdlog
                       PRIVATE declash_warnings)
 target_compile_definitions(declash_cli PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")

@@ -5,6 +5,7 @@
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
 #include "cli/file_run.hpp"
+#include "cli/model_options.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
@@ -14,6 +15,7 @@ namespace {
 
 struct CheckRepairOptions {
   RunOptions run;
+  ModelOptions model;
   std::string input;
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
@@ -32,6 +34,7 @@ void run(CheckRepairOptions& o, bool repair) {
   request.json = o.json;
   request.force = o.force;
   request.run = o.run;
+  request.model = o.model;
   request.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
   request.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
   const engine::RunSummary summary = run_file(request);
@@ -53,6 +56,7 @@ void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("--json", o.json, "Also write the JSON summary here (-: to standard output)");
   add_force_flag(*cmd, o.force);
   add_model_options(*cmd, o.run.params, o.run.checks);
+  add_shape_options(*cmd, o.model, o.run.checks);
   add_repair_options(*cmd, o.run, !repair);
   add_logging_options(*cmd, o.run);
 }

@@ -35,11 +35,18 @@ engine::RunSummary run_file(const FileRun& o) {
   // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
   io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
   io::Hdf5Reader reader(o.input);
+  // the seed method keeps the paper's pair rule; every other run also skips rest overlaps and degenerate bones
+  RunOptions run = o.run;
+  const bool seed_method = o.repair && run.params.method == engine::Method::seed;
+  ResolvedModel model = resolve_model(o.model, reader.header().skeleton, run.params, !seed_method);
+  add_rigid_pairs(reader, model, run.params);
 
   io::WriteOptions write_options;
   write_options.mode = o.repair ? io::WriteMode::repaired : io::WriteMode::stats_only;
   write_options.command = o.repair ? "repair" : "check";
   write_options.input_name = std::filesystem::path(o.input).filename().string();
+  write_options.shapes = model.custom ? &model.skeleton : nullptr;
+  write_options.provenance_text = model.provenance;
   std::unique_ptr<engine::FrameSink> sink;
   if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
   else sink = std::make_unique<NullSink>();
@@ -47,12 +54,14 @@ engine::RunSummary run_file(const FileRun& o) {
   const engine::MotionHeader& header = reader.header();
   spdlog::info("{} {}: {} frames, {} clips, {} joints{}", o.repair ? "repair" : "check", o.input, header.num_frames,
                header.clips.size(), header.num_joints(),
-               o.repair ? std::string(", method ") + engine::method_name(o.run.params.method) : std::string());
+               o.repair ? std::string(", method ") + engine::method_name(run.params.method) : std::string());
   engine::PipelineOptions pipeline;
   pipeline.repair = o.repair;
   pipeline.threads = o.run.threads;
   pipeline.batch_frames = o.run.batch_frames;
   pipeline.shard_frames = o.run.shard_frames;
+  pipeline.shapes = model.custom ? &model.skeleton : nullptr;
+  pipeline.pair_rules = model.rules;
   pipeline.progress = o.progress;
   pipeline.frames_computed = o.frames_computed;
   // the total, so that computed frames show before a shard is written
@@ -62,7 +71,7 @@ engine::RunSummary run_file(const FileRun& o) {
   // TBB's workers are joined when the run is over, before the reader they read through is destroyed:
   // ThreadSanitizer cannot see the uninstrumented libtbb's synchronisation, but it sees the join
   tbb::task_scheduler_handle workers{tbb::attach{}};
-  engine::RunSummary summary = engine::run_pipeline(reader, *sink, o.run.params, pipeline);
+  engine::RunSummary summary = engine::run_pipeline(reader, *sink, run.params, pipeline);
   (void)tbb::finalize(workers, std::nothrow);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

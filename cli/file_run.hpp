@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/common_options.hpp"
+#include "cli/model_options.hpp"
 #include "engine/pipeline/run_summary.hpp"
 
 namespace declash::cli {
@@ -19,6 +20,7 @@ struct FileRun {
   std::string json;    // the JSON summary's path, checked against the others here, written by the caller
   bool force = false;  // replace existing outputs
   RunOptions run;      // after apply_run_options
+  ModelOptions model;  // --shapes and the pair rules
   // (frames done, frames total), from the pipeline's writer stage, in order; also once with (0, total)
   std::function<void(std::int64_t, std::int64_t)> progress;
   // frames just computed, from the worker threads, concurrently (see engine::PipelineOptions)

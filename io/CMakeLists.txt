@@ -4,6 +4,16 @@ if(NOT DECLASH_IO_SOURCES)
   return()
 endif()
 add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
-target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 declash_warnings)
+# libzip reads .npz archives (zip64, CRC and header checks, inflate through zlib); zlib deflates on write
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(ZLIB REQUIRED)
+target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
+
+# the shapes file (JSON, nlohmann-json3-dev) and SRDF pair tables (XML, libpugixml-dev): header-only and
+# one small library, both maintained Debian packages
+find_package(nlohmann_json 3 REQUIRED)
+find_package(pugixml REQUIRED)
+target_link_libraries(declash_io PRIVATE nlohmann_json::nlohmann_json pugixml::pugixml)

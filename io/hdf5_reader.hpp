@@ -34,6 +34,9 @@ struct FrameLayout {
 class Hdf5Reader final : public engine::FrameSource {
  public:
   explicit Hdf5Reader(const std::string& path);
+  // direct_rotations = false: never the direct reader (whose chunk lookups cost more than a few sampled
+  // frames read through libhdf5; the report reads such samples)
+  Hdf5Reader(const std::string& path, bool direct_rotations);
   ~Hdf5Reader() override;
   Hdf5Reader(const Hdf5Reader&) = delete;
   Hdf5Reader& operator=(const Hdf5Reader&) = delete;
@@ -58,5 +61,9 @@ class Hdf5Reader final : public engine::FrameSource {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The skeleton and clip table of a file that has no /frames (a check --frames-out statistics file),
+// validated as the constructor validates them; N is the caller's (the length of /stats/frames).
+engine::MotionHeader read_header_without_frames(const std::string& path, std::int64_t num_frames);
 
 }  // namespace declash::io

@@ -4,11 +4,15 @@
 // or killed run never leaves a file under the final name. Object time tracking is off and every write
 // happens in the same order for the same input, so identical content gives identical bytes.
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/pipeline/frame_io.hpp"
 #include "engine/pipeline/run_summary.hpp"
+#include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/quat_order.hpp"
 
@@ -26,6 +30,14 @@ struct WriteOptions {
   FrameLayout layout;
   std::string command;     // "generate", "import", "check", "repair": recorded in /provenance
   std::string input_name;  // input file name recorded in /provenance (empty for generate)
+  // A new file only: writes more objects (an importer's /source group) into the open file, given the
+  // file and the group and dataset creation property lists (no time stamps, so the bytes stay the same).
+  std::function<void(h5::Id file, h5::Id gcpl, h5::Id dcpl, const std::string& path)> write_extra;
+  // the collision shapes of the run (null: the input's radii stand): their explicit radii replace the
+  // input's /skeleton/sphere_radius and /skeleton/capsule_radius in a derived file
+  const engine::SkeletonSpec* shapes = nullptr;
+  // further /provenance string attributes (name, text): the shapes and pair rules a run used
+  std::vector<std::pair<std::string, std::string>> provenance_text;
 };
 
 class Hdf5Writer final : public engine::FrameSink {
@@ -42,6 +54,9 @@ class Hdf5Writer final : public engine::FrameSink {
 
   void write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) override;
   void finish(const engine::RunSummary& summary) override;
+  // The file being written, for objects a command adds beside the frames (import smpl's /source),
+  // between construction and finish(); the caller holds an h5::LibraryScope while it uses it.
+  std::int64_t file_id() const;
 
  private:
   struct Impl;

@@ -29,13 +29,15 @@ if(TARGET declash_pipeline AND TARGET declash_io)
 endif()
 # The binary the end-to-end tests spawn. In a cross build (cmake/aarch64-linux-gnu.cmake) it is a script
 # that starts declash under the emulator: qemu-user cannot follow an exec without binfmt_misc, which
-# containers seldom have, but the kernel runs a shell script natively from the emulated test.
+# containers seldom have, but the kernel runs a shell script natively from the emulated test. Emulated,
+# the preflight child runs tens of times slower than native: its deadline is scaled (io/hdf5_preflight.hpp).
 set(DECLASH_TEST_EXE "$<TARGET_FILE:declash>")
 if(TARGET declash AND CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
   set(DECLASH_TEST_EXE "${PROJECT_BINARY_DIR}/declash-emulated")
+  set(DECLASH_EMULATED_PREFLIGHT_SCALE 20 CACHE STRING "DECLASH_PREFLIGHT_DEADLINE_SCALE of declash run under the emulator")
   file(GENERATE OUTPUT ${DECLASH_TEST_EXE}
-       CONTENT "#!/bin/sh\nexec \"${emulator}\" \"$<TARGET_FILE:declash>\" \"$@\"\n"
+       CONTENT "#!/bin/sh\nexport DECLASH_PREFLIGHT_DEADLINE_SCALE=\"\${DECLASH_PREFLIGHT_DEADLINE_SCALE:-${DECLASH_EMULATED_PREFLIGHT_SCALE}}\"\nexec \"${emulator}\" \"$<TARGET_FILE:declash>\" \"$@\"\n"
        FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 endif()
 if(TARGET declash)
@@ -43,6 +45,9 @@ if(TARGET declash)
   if(TARGET cli_tests)
     add_dependencies(cli_tests declash)
     target_compile_definitions(cli_tests PRIVATE DECLASH_EXE="${DECLASH_TEST_EXE}")
+    # the progress reporter on its own, with an injected clock (tests/cli/progress_test.cpp)
+    target_sources(cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli/progress.cpp)
+    target_link_libraries(cli_tests PRIVATE spdlog::spdlog)
   endif()
 endif()
 if(TARGET declash)
@@ -59,4 +64,22 @@ if(TARGET declash)
     add_dependencies(reliability_tests declash)
     target_compile_definitions(reliability_tests PRIVATE DECLASH_EXE="${DECLASH_TEST_EXE}")
   endif()
+endif()
+if(TARGET declash_report)
+  declash_test_suite(report declash_report)
+endif()
+if(TARGET declash)
+  # declash report end to end: its numbers against /stats read with h5py, and its pages in headless
+  # Chromium (tests/report/report_page_test.py; exit 77, skipped, when h5py or Chromium is absent)
+  find_program(DECLASH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT DECLASH_SYSTEM_PYTHON)
+    find_program(DECLASH_SYSTEM_PYTHON python3)
+  endif()
+  foreach(part numbers browser)
+    add_test(NAME report.${part}
+             COMMAND ${DECLASH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/report_page_test.py ${part}
+                     ${PROJECT_BINARY_DIR}/report_tests/${part})
+    set_tests_properties(report.${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                         ENVIRONMENT "DECLASH_EXE=${DECLASH_TEST_EXE}")
+  endforeach()
 endif()

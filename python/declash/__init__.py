@@ -144,6 +144,7 @@ class DeclashFile:
     num_frames = property(lambda self: self._file.num_frames)
     clips = property(lambda self: self._file.clips, doc="[{name, start, length, fps}] in file order.")
     quat_order = property(lambda self: self._file.quat_order, doc="The order the file stores.")
+    has_frames = property(lambda self: self._file.has_frames, doc="False for a check --frames-out statistics file.")
     provenance = property(lambda self: self._file.provenance, doc="/provenance attributes (empty if none).")
 
     def frames(self, start: int = 0, stop: Optional[int] = None, quat_order: str = "xyzw"):

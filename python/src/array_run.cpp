@@ -217,7 +217,8 @@ py::array_t<T> vector_array(std::int64_t n) {
 py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& rotations, const py::object& root_translation,
                        const py::object& clips, const std::string& quat_order, double fps, RunKind kind,
                        const py::kwargs& params) {
-  const cli::RunOptions options = run_options_from_kwargs(params, kind);
+  PythonRunOptions python_options = run_options_from_kwargs(params, kind);
+  cli::RunOptions& options = python_options.run;
   if (quat_order != "xyzw" && quat_order != "wxyz")
     throw_usage_error("quat_order must be \"xyzw\" or \"wxyz\" (got \"" + quat_order + "\")");
   if (!(fps > 0.0)) throw_usage_error("fps must be > 0");
@@ -262,11 +263,17 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
   const bool xyzw = quat_order == "xyzw";
   ArraySource source(std::move(header), input, root_translation.is_none() ? nullptr : &root, xyzw);
   ArraySink sink(outputs, input, joints, xyzw);
+  // the collision model as the CLI resolves it for a file: shapes, and pair rules with the same defaults
+  const bool seed_method = repair && options.params.method == engine::Method::seed;
+  cli::ResolvedModel model = cli::resolve_model(python_options.model, skeleton, options.params, !seed_method);
+  cli::add_rigid_pairs(source, model, options.params);
   engine::PipelineOptions pipeline;
   pipeline.repair = repair;
   pipeline.threads = options.threads;
   pipeline.batch_frames = options.batch_frames;
   pipeline.shard_frames = options.shard_frames;
+  pipeline.shapes = model.custom ? &model.skeleton : nullptr;
+  pipeline.pair_rules = model.rules;
   pipeline.progress = gil_progress(py::none());
   engine::RunSummary summary;
   {

@@ -17,6 +17,7 @@
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/provenance.hpp"
+#include "io/stats_reader.hpp"
 #include "run_options.hpp"
 
 namespace py = pybind11;
@@ -31,7 +32,9 @@ std::string run_file(RunKind kind, const std::string& input, const std::string& 
   request.input = input;
   request.output = output;
   request.force = force;
-  request.run = run_options_from_kwargs(params, kind);
+  PythonRunOptions options = run_options_from_kwargs(params, kind);
+  request.run = std::move(options.run);
+  request.model = std::move(options.model);
   request.progress = gil_progress(progress);
   engine::RunSummary summary;
   {
@@ -52,17 +55,34 @@ py::array numpy_of(const io::NumericDataset& d) {
 // An open declash file: the header is read once; frames and datasets when asked for.
 class File {
  public:
+  // A motion file (frames, maybe statistics), or a `check --frames-out` file (statistics only: no frames).
   explicit File(const std::string& path) : path_(path) {
-    io::preflight_hdf5_input(path, io::PreflightScope::reader_and_copies);
+    try {
+      io::preflight_hdf5_input(path, io::PreflightScope::reader_and_copies);
+    } catch (const io::Error& motion_error) {
+      if (motion_error.kind() != io::ErrorKind::bad_data) throw;
+      try {
+        io::preflight_hdf5_input(path, io::PreflightScope::statistics);
+      } catch (const io::Error&) {
+        throw motion_error;  // neither: the motion reader's message says what is wrong
+      }
+      stats_header_ = io::read_stored_stats(path).header;
+      if (stats_header_->num_frames >= 0) return;
+    }
     reader_ = std::make_unique<io::Hdf5Reader>(path);
   }
   const std::string& path() const { return path_; }
-  const engine::MotionHeader& header() const { return reader().header(); }
+  const engine::MotionHeader& header() const {
+    if (stats_header_) return *stats_header_;
+    return reader().header();
+  }
   const io::Hdf5Reader& reader() const {
+    if (stats_header_) throw std::invalid_argument(path_ + ": a statistics file (check --frames-out) has no frames");
     if (!reader_) throw std::invalid_argument(path_ + ": the file is closed");
     return *reader_;
   }
   void close() { reader_.reset(); }
+  bool has_frames() const { return !stats_header_.has_value(); }
 
   py::tuple frames(std::int64_t start, std::optional<std::int64_t> stop, const std::string& quat_order) {
     const std::int64_t n = header().num_frames;
@@ -72,6 +92,7 @@ class File {
                         std::to_string(n) + ")");
     if (quat_order != "xyzw" && quat_order != "wxyz") throw_usage_error("quat_order must be \"xyzw\" or \"wxyz\"");
     engine::FrameBlock block;
+    (void)reader();  // throws when closed or frameless
     reader_->read(start, end - start, block);
     const int joints = header().num_joints();
     py::array_t<float> rotations({static_cast<py::ssize_t>(end - start), static_cast<py::ssize_t>(joints), py::ssize_t{4}});
@@ -87,6 +108,7 @@ class File {
  private:
   std::string path_;
   std::unique_ptr<io::Hdf5Reader> reader_;
+  std::optional<engine::MotionHeader> stats_header_;  // a statistics-only file
 };
 
 }  // namespace
@@ -110,6 +132,7 @@ void bind_files(py::module_& m) {
       .def_property_readonly("path", &File::path)
       .def_property_readonly("skeleton", [](const File& f) { return f.header().skeleton; })
       .def_property_readonly("num_frames", [](const File& f) { return f.header().num_frames; })
+      .def_property_readonly("has_frames", &File::has_frames)
       .def_property_readonly("quat_order", [](const File& f) { return io::quat_order_name(f.reader().quat_order()); })
       .def_property_readonly("clips",
                              [](const File& f) {

@@ -7,10 +7,12 @@ namespace py = pybind11;
 
 namespace declash::python {
 
-cli::RunOptions run_options_from_kwargs(const py::kwargs& kwargs, RunKind kind) {
-  cli::RunOptions options;
+PythonRunOptions run_options_from_kwargs(const py::kwargs& kwargs, RunKind kind) {
+  PythonRunOptions result;
+  cli::RunOptions& options = result.run;
   CLI::App app("declash");
   cli::add_model_options(app, options.params, options.checks);
+  cli::add_shape_options(app, result.model, options.checks);
   cli::add_repair_options(app, options, kind == RunKind::check);
   cli::add_logging_options(app, options);
 
@@ -27,6 +29,13 @@ cli::RunOptions run_options_from_kwargs(const py::kwargs& kwargs, RunKind kind) 
       if (value.cast<bool>()) args.push_back("--" + name);
       continue;
     }
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+      for (const py::handle item : value) {
+        args.push_back("--" + name);
+        args.push_back(py::str(item).cast<std::string>());
+      }
+      continue;
+    }
     args.push_back("--" + name);
     // repr gives the shortest decimal that reads back to the same double, as the CLI prints numbers
     args.push_back(py::isinstance<py::str>(value) ? value.cast<std::string>() : py::repr(value).cast<std::string>());
@@ -39,7 +48,7 @@ cli::RunOptions run_options_from_kwargs(const py::kwargs& kwargs, RunKind kind) 
   for (std::string& a : args) argv.push_back(a.data());
   app.parse(static_cast<int>(argv.size()), argv.data());  // CLI::ParseError -> declash.UsageError
   cli::apply_run_options(options);                         // bounds, method, verbosity, thread cap
-  return options;
+  return result;
 }
 
 }  // namespace declash::python

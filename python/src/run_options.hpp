@@ -8,12 +8,19 @@
 #include <pybind11/pybind11.h>
 
 #include "cli/common_options.hpp"
+#include "cli/model_options.hpp"
 
 namespace declash::python {
 
 enum class RunKind { check, repair };
 
+struct PythonRunOptions {
+  cli::RunOptions run;
+  cli::ModelOptions model;  // shapes, shape_scale, pairs, exclude_pair, include_pair, keep_rest_overlaps
+};
+
 // Python's default log level is "warn" (warnings, e.g. a capped thread count, but no progress lines).
-cli::RunOptions run_options_from_kwargs(const pybind11::kwargs& kwargs, RunKind kind);
+// A list value repeats the flag (exclude_pair=["A B", "C D"]).
+PythonRunOptions run_options_from_kwargs(const pybind11::kwargs& kwargs, RunKind kind);
 
 }  // namespace declash::python

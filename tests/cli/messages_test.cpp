@@ -146,8 +146,10 @@ TEST_F(Messages, OneClipIsSingular) {
 }
 
 TEST_F(Messages, PairCollidingInEveryFrameIsNamedWithItsLikelyCauseAndFlag) {
-  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose
-  const ProcessResult r = declash({"check", file("in.h5"), "--rho", "0.3", "--json", file("fat.json")});
+  // a sphere radius of 0.3 m per meter of bone makes neighbouring joints overlap in every pose. The
+  // rest-overlap rule is on by default since issue 13, so the seed's rule is asked for explicitly
+  const ProcessResult r =
+      declash({"check", file("in.h5"), "--rho", "0.3", "--keep-rest-overlaps", "--json", file("fat.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("in (nearly) every frame checked"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("overlaps in the rest pose"), std::string::npos) << r.out;
@@ -360,6 +362,19 @@ TEST_F(Messages, ProgressMovesInsideOneLongShard) {
   const std::size_t lines = count_of(r.err, "declash: info: repair: ");
   EXPECT_GE(lines, 9u) << r.err;
   EXPECT_LE(lines, 10u) << r.err;
+  EXPECT_NE(r.err.find("repair: 100% (600 of 600 frames"), std::string::npos) << r.err;
+}
+
+TEST_F(Messages, SeparateRepairProgressMovesInsideOneLongShard) {
+  // method separate repairs a shard's clip segment in one call (its temporal falloff needs the
+  // neighbours): the batches it scans report their share of the shard's frames, so the log passes
+  // every 10 % although the writer reports once
+  const ProcessResult r = declash({"repair", file("in.h5"), "-o", file("slow_separate.h5"), "--batch-frames", "16",
+                                   "--shard-frames", "100000"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t lines = count_of(r.err, "declash: info: repair: ");
+  EXPECT_GE(lines, 9u) << r.err;
+  EXPECT_LE(lines, 11u) << r.err;
   EXPECT_NE(r.err.find("repair: 100% (600 of 600 frames"), std::string::npos) << r.err;
 }
 
