@@ -2,11 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
+#include "cli/number_text.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "datasets/generator.hpp"
@@ -15,6 +17,45 @@
 
 namespace declash::cli {
 namespace {
+
+// One length of --depth: a decimal number of meters, or of millimetres / centimetres with "mm" / "cm".
+double parse_length(const std::string& text, const std::string& whole) {
+  double scale = 1.0;
+  std::string number = text;
+  auto ends_with = [&](const char* unit) {
+    const std::string u(unit);
+    return number.size() > u.size() && number.compare(number.size() - u.size(), u.size(), u) == 0;
+  };
+  if (ends_with("mm")) scale = 1e-3, number.resize(number.size() - 2);
+  else if (ends_with("cm")) scale = 1e-2, number.resize(number.size() - 2);
+  else if (ends_with("m")) number.resize(number.size() - 1);
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(number, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != number.size() || !std::isfinite(value))
+    throw CLI::ValidationError("--depth must be MIN:MAX in meters (or with mm / cm), e.g. 0.1mm:2.5cm (got " +
+                                              whole + ")");
+  return value * scale;
+}
+
+// --depth MIN:MAX into meters, with the generator's bounds named
+void parse_depth(const std::string& text, datasets::GeneratorOptions& g) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos)
+    throw CLI::ValidationError("--depth must be MIN:MAX in meters (or with mm / cm), e.g. 0.1mm:2.5cm (got " +
+                                              text + ")");
+  g.min_depth = parse_length(text.substr(0, colon), text);
+  g.max_depth = parse_length(text.substr(colon + 1), text);
+  using Source = datasets::GeneratedSource;
+  if (!(g.min_depth >= Source::kLowestDepth && g.min_depth <= g.max_depth && g.max_depth <= Source::kMaxDepth))
+    throw CLI::ValidationError("--depth must satisfy " + shortest_decimal(Source::kLowestDepth) +
+                                              " m <= MIN <= MAX <= " + shortest_decimal(Source::kMaxDepth) +
+                                              " m (got " + text + ")");
+}
 
 struct GenerateOptions {
   std::string output;
@@ -27,6 +68,7 @@ struct GenerateOptions {
   std::string compression = "none";
   std::string quat_order = "xyzw";
   std::int64_t chunk_frames = 1024;
+  std::string depth = "0.003:0.06";  // MIN:MAX, meters (or with mm / cm)
   bool quiet = false;
   std::string log_level = "info";
   bool force = false;
@@ -46,6 +88,7 @@ void generate(const GenerateOptions& o) {
   g.seed = o.seed;
   g.colliding_fraction = o.colliding;
   g.fps = o.fps;
+  parse_depth(o.depth, g);
   std::unique_ptr<datasets::GeneratedSource> source;
   try {
     source = std::make_unique<datasets::GeneratedSource>(g);
@@ -89,6 +132,10 @@ void add_generate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--quat-order", o->quat_order, "Quaternion order stored in the file")
       ->check(CLI::IsMember({"xyzw", "wxyz"}))
+      ->capture_default_str();
+  cmd->add_option("--depth", o->depth,
+                  "MIN:MAX deepest penetration of the colliding stretches at full blend, log-uniform; meters, or "
+                  "with mm / cm (e.g. 0.1mm:2.5cm); the ramps in and out are shallower")
       ->capture_default_str();
   cmd->add_option("--chunk-frames", o->chunk_frames, "HDF5 chunk length along frames")->capture_default_str();
   add_verbosity_options(*cmd, o->quiet, o->log_level);

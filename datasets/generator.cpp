@@ -56,6 +56,9 @@ GeneratedSource::GeneratedSource(const GeneratorOptions& options)
     throw std::invalid_argument("generator: colliding_fraction must be in [0, 1]");
   if (!(options.fps > 0.0f && std::isfinite(options.fps)))
     throw std::invalid_argument("generator: fps must be finite and > 0");
+  if (!(options.min_depth >= kLowestDepth && options.min_depth <= options.max_depth && options.max_depth <= kMaxDepth))
+    throw std::invalid_argument("generator: depths must satisfy " + std::to_string(kLowestDepth) +
+                                " <= min <= max <= " + std::to_string(kMaxDepth) + " m");
 
   header_.skeleton = skeleton_spec(options.skeleton);
   header_.num_frames = options.frames;
@@ -124,9 +127,12 @@ void GeneratedSource::calibrate() {
     double peak = 0.0;
     for (int i = 0; i <= kCalibrationSteps && depth[i] >= peak; ++i) peak = depth[i];
     kind_max_depth_[k] = peak;
-    if (peak >= 2.0 * kMinDepth) kinds_.push_back(kind);
+    // with the default depths the second test is implied by the first (0.9 * 2 kMinDepth > kMinDepth)
+    if (peak >= 2.0 * kMinDepth && 0.9 * peak >= options_.min_depth) kinds_.push_back(kind);
   }
-  DECLASH_ASSERT(!kinds_.empty());
+  if (kinds_.empty())
+    throw std::invalid_argument("generator: no collision kind reaches a depth of " +
+                                std::to_string(options_.min_depth) + " m on this skeleton");
 }
 
 double GeneratedSource::intensity_for_depth(CollisionKind kind, double target) const {
@@ -160,9 +166,10 @@ GeneratedSource::Window GeneratedSource::window_of_cell(int clip, std::int64_t c
   w.length = std::min(in_cell, share + 2 * ramp_frames_);
   w.begin = cell_begin + rng.integer(0, in_cell - w.length);
   w.kind = kinds_[static_cast<std::size_t>(rng.integer(0, static_cast<std::int64_t>(kinds_.size()) - 1))];
-  // depth log-uniform between kMinDepth and what the kind reaches (at most kMaxDepth)
-  const double deepest = std::min(kMaxDepth, 0.9 * max_depth(w.kind));
-  w.depth = kMinDepth * std::exp(rng.uniform() * std::log(deepest / kMinDepth));
+  // depth log-uniform between min_depth and what the kind reaches (at most max_depth)
+  const double shallowest = options_.min_depth;
+  const double deepest = std::max(shallowest, std::min(options_.max_depth, 0.9 * max_depth(w.kind)));
+  w.depth = shallowest * std::exp(rng.uniform() * std::log(deepest / shallowest));
   w.intensity = intensity_for_depth(w.kind, w.depth);
   return w;
 }

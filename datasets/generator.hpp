@@ -7,8 +7,8 @@
 // Collisions: each clip is cut into cells of a few seconds; in each cell one window of frames (seeded
 // position, about colliding_fraction of the cell) blends the limbs of one collision kind (legs crossing,
 // forearm through the trunk, forearms crossing, hand into the face, hand into the thigh) towards a target
-// pose whose deepest penetration is a seeded depth between 3 mm and several cm, with a smooth ramp at
-// both ends. Frames outside windows are the plain motion, which is collision free under default Params.
+// pose whose deepest penetration is a seeded depth, log-uniform in [min_depth, max_depth] (3 mm to 6 cm by
+// default, capped by what the kind reaches), with a smooth ramp at both ends (ramp frames are shallower). Frames outside windows are the plain motion, which is collision free under default Params.
 
 #include <cstdint>
 #include <vector>
@@ -27,6 +27,10 @@ struct GeneratorOptions {
   std::uint64_t seed = 0;
   double colliding_fraction = 0.0;  // in [0, 1]; about this share of frames collide (saturates near 0.95)
   float fps = 30.0f;                // > 0, the same for every clip
+  // meters: each window's full-blend depth is log-uniform in [min_depth, max_depth], capped at 0.9 of
+  // what its kind reaches; kinds that cannot reach min_depth are not used
+  double min_depth = 0.003;         // in [kLowestDepth, max_depth]
+  double max_depth = 0.06;          // in [min_depth, kMaxDepth]
 };
 
 // Where one frame stands with respect to the collision windows.
@@ -56,8 +60,10 @@ class GeneratedSource final : public engine::FrameSource {
   const GeneratorOptions& options() const { return options_; }
 
   static constexpr std::int64_t kChunkFrames = 1024;
-  static constexpr double kMinDepth = 0.003;   // meters
-  static constexpr double kMaxDepth = 0.06;    // meters
+  static constexpr double kMinDepth = 0.003;   // meters: the default min_depth, and the depth a kind
+                                               // must reach twice over to be used
+  static constexpr double kMaxDepth = 0.06;    // meters: the default and largest max_depth
+  static constexpr double kLowestDepth = 1e-5; // meters: the smallest min_depth (float32 poses resolve it)
   static constexpr int kCalibrationSteps = 128;
 
  private:

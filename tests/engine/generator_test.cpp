@@ -11,6 +11,7 @@
 
 #include "datasets/seeded_random.hpp"
 #include "engine/scalar_reference.hpp"
+#include "tests/reference/dense_segment_distance.hpp"
 
 namespace declash::datasets {
 namespace {
@@ -223,6 +224,106 @@ TEST(Generator, FramesOutsideWindowsAreCleanAndDeepInsideCollideToTheirDepth) {
     EXPECT_LT(shallowest, 0.006);
     EXPECT_GT(deepest, 0.02);
   }
+}
+
+// Deepest penetration of frame i by brute force: scalar FK in double, then every sphere pair's reach minus
+// its centre distance and every capsule pair's reach minus the dense (non-Ericson) segment distance.
+double brute_force_penetration(const engine::Skeleton& skel, const FrameBlock& block, std::int64_t i) {
+  const int joints = skel.num_joints;
+  std::vector<Quat<double>> local(static_cast<std::size_t>(joints));
+  std::vector<Quat<double>> world(static_cast<std::size_t>(joints));
+  std::vector<Vec3<double>> x(static_cast<std::size_t>(joints));
+  const float* q = &block.local_rotation[static_cast<std::size_t>(i * joints * 4)];
+  for (int j = 0; j < joints; ++j) local[j] = Quat<double>(q[4 * j], q[4 * j + 1], q[4 * j + 2], q[4 * j + 3]);
+  engine::scalar::forward_kinematics<double>(skel, local.data(), Vec3<double>::Zero(), x.data(), world.data());
+  double deepest = 0.0;
+  for (const engine::JointPair p : skel.sphere_pairs) {
+    const double reach = double(skel.joint_radius[p.i]) + double(skel.joint_radius[p.j]);
+    deepest = std::max(deepest, reach - (x[p.i] - x[p.j]).norm());
+  }
+  for (const engine::BonePair p : skel.capsule_pairs) {
+    const double reach = double(skel.capsule_radius(p.m)) + double(skel.capsule_radius(p.n));
+    const double d = fixtures::dense_segment_distance<double>(x[skel.joint_parent[p.m]], x[p.m],
+                                                              x[skel.joint_parent[p.n]], x[p.n], 64)
+                         .distance;
+    deepest = std::max(deepest, reach - d);
+  }
+  return deepest;
+}
+
+TEST(Generator, DepthRangeBoundsTheDeepestPenetrationOfEveryCollidingFrame) {
+  // a shallow-contact corpus (0.1 mm to 2.5 cm) and a deep one (1 cm to 4 cm), both skeletons
+  struct Range {
+    double low, high;
+  };
+  for (const Range range : {Range{1e-4, 0.025}, Range{0.01, 0.04}}) {
+    for (SkeletonKind kind : kBoth) {
+      SCOPED_TRACE(std::string(skeleton_kind_name(kind)) + " depth " + std::to_string(range.low) + ":" +
+                   std::to_string(range.high));
+      const engine::Skeleton skel = engine::build_skeleton(skeleton_spec(kind), engine::Params{});
+      GeneratorOptions o = options_for(kind, 6000, 4, 11, 0.3);
+      o.min_depth = range.low;
+      o.max_depth = range.high;
+      GeneratedSource source(o);
+      const FrameBlock block = read_all(source);
+      std::int64_t colliding = 0, full = 0, under_1mm = 0;
+      for (std::int64_t i = 0; i < block.count; ++i) {
+        const double depth = brute_force_penetration(skel, block, i);
+        if (depth <= 0.0) continue;
+        ++colliding;
+        // no frame goes deeper than the range (2 % and float32 rounding of the poses allowed)
+        ASSERT_LE(depth, 1.02 * range.high + 2e-5) << "frame " << i;
+        const FrameLabel label = source.label(i);
+        ASSERT_TRUE(label.in_window) << "frame " << i << " collides outside every window";
+        ASSERT_GE(label.depth, range.low) << "frame " << i;
+        ASSERT_LE(label.depth, range.high) << "frame " << i;
+        if (label.blend == 1.0) {
+          // at full blend the targeted contact has the window's depth, so it lies in the range
+          ++full;
+          ASSERT_GE(depth, 0.98 * range.low - 2e-5) << "frame " << i;
+          ASSERT_NEAR(depth, label.depth, 0.02 * label.depth + 2e-5) << "frame " << i;
+          under_1mm += depth < 1e-3;
+        }
+      }
+      EXPECT_GT(full, colliding / 2);
+      if (range.low < 1e-3) {
+        // log-uniform over 0.1 mm .. 2.5 cm: about 40 % of the windows are under 1 mm
+        EXPECT_GT(under_1mm, full / 5);
+      } else {
+        EXPECT_EQ(under_1mm, 0);
+      }
+    }
+  }
+}
+
+TEST(Generator, DefaultDepthRangeKeepsTheCorpusBytes) {
+  GeneratorOptions o = options_for(SkeletonKind::smpl24, 3000, 3, 5, 0.2);
+  GeneratedSource plain(o);
+  o.min_depth = GeneratedSource::kMinDepth;
+  o.max_depth = GeneratedSource::kMaxDepth;
+  GeneratedSource explicit_range(o);
+  EXPECT_TRUE(same_bytes(read_all(plain), read_all(explicit_range)));
+  o.min_depth = 1e-4;
+  o.max_depth = 0.025;
+  GeneratedSource shallow(o);
+  EXPECT_FALSE(same_bytes(read_all(plain), read_all(shallow)));
+  // the same options give the same bytes, also read in pieces
+  GeneratedSource again(o);
+  FrameBlock a = read_all(shallow), b;
+  again.read(1000, 500, b);
+  EXPECT_EQ(0, std::memcmp(a.local_rotation.data() + 1000 * 24 * 4, b.local_rotation.data(), b.local_rotation.size() * 4));
+}
+
+TEST(Generator, DepthRangeOutsideItsBoundsIsRefused) {
+  GeneratorOptions o = options_for(SkeletonKind::smpl24, 100, 1, 1, 0.1);
+  o.min_depth = 0.02;
+  o.max_depth = 0.01;
+  EXPECT_THROW(GeneratedSource{o}, std::invalid_argument);
+  o.min_depth = 0.0;
+  EXPECT_THROW(GeneratedSource{o}, std::invalid_argument);
+  o.min_depth = 0.01;
+  o.max_depth = 0.5;
+  EXPECT_THROW(GeneratedSource{o}, std::invalid_argument);
 }
 
 TEST(Generator, RestPosesAreCollisionFree) {
