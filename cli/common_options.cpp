@@ -5,8 +5,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <vector>
 
 #include "cli/exit_codes.hpp"
+#include "engine/methods/registry.hpp"
 #include "io/error.hpp"
 
 namespace declash::cli {
@@ -67,29 +69,48 @@ void add_repair_options(CLI::App& cmd, RunOptions& o, bool for_check) {
     if (for_check) o.checks.refuse(added, "does nothing for check, which only detects; it is a parameter of repair");
     return added;
   };
+  // the methods and their own flags come from the registry (engine/methods/registry.cpp)
+  std::vector<std::string> names;
+  std::string help = "Repair method:";
+  for (const engine::MethodEntry& m : engine::method_registry()) {
+    names.push_back(m.name);
+    help += std::string(names.size() == 1 ? " " : "; ") + m.name + " (" + m.help + ")";
+  }
   if (!for_check)
-    cmd.add_option("--method", o.method, "Repair method: separate (contacts separate, pose kept close, smooth in time) or seed (the paper's, exactly)")
-        ->check(CLI::IsMember({"seed", "separate"}))
-        ->capture_default_str();
+    cmd.add_option("--method", o.method, help)->check(CLI::IsMember(names))->capture_default_str();
   option(cmd.add_option("--step-size", p.step_size, "Gradient step size eta")->capture_default_str());
   option(cmd.add_option("--steps", p.steps, "Gradient steps per colliding frame")->capture_default_str());
   option(cmd.add_option("--tolerance", p.tolerance, "Meters: deepest remaining penetration that counts as repaired")
              ->capture_default_str());
-  // method separate's own parameters: with --method seed they would be ignored, so they are refused
-  const auto seed_only = [&o] { return o.method == "seed"; };
-  for (CLI::Option* separate_only :
-       {option(cmd.add_option("--margin", p.margin, "Method separate: meters of clearance to aim for")->capture_default_str()),
-        option(cmd.add_option("--prior-weight", p.prior_weight, "Method separate: weight of staying close to the original pose")
-                   ->capture_default_str()),
-        option(cmd.add_option("--falloff-frames", p.falloff_frames, "Method separate: half-width of the temporal blending window")
-                   ->capture_default_str())})
-    if (!for_check) o.checks.refuse(separate_only, "is a parameter of method separate; it does nothing with --method seed", seed_only);
   o.checks.greater_than("--step-size", p.step_size, 0.0f);
   o.checks.within("--steps", p.steps, 0, 1000000);
   o.checks.at_least("--tolerance", p.tolerance, 0.0f);
-  o.checks.at_least("--margin", p.margin, 0.0f);
-  o.checks.at_least("--prior-weight", p.prior_weight, 0.0f);
-  o.checks.within("--falloff-frames", p.falloff_frames, 0, 1000);
+  // each method's own parameters: with another method they would be ignored, so they are refused
+  for (const engine::MethodEntry& m : engine::method_registry()) {
+    const std::string name = m.name;
+    for (const engine::MethodParam& param : m.params) {
+      // a flag of another method is refused first, then its bounds are checked
+      CLI::Option* added = param.real != nullptr
+                               ? cmd.add_option(param.flag, p.*param.real, param.help)->capture_default_str()
+                               : cmd.add_option(param.flag, p.*param.integer, param.help)->capture_default_str();
+      option(added);
+      if (!for_check)
+        o.checks.refuse_because(added, [&o, name] {
+          return o.method == name ? std::string()
+                                  : "is a parameter of method " + name + "; it does nothing with --method " + o.method;
+        });
+      const bool bounded = param.high > param.low;
+      if (param.real != nullptr) {
+        const float& value = p.*param.real;
+        if (bounded) o.checks.within(param.flag, value, static_cast<float>(param.low), static_cast<float>(param.high));
+        else o.checks.at_least(param.flag, value, static_cast<float>(param.low));
+      } else {
+        const int& value = p.*param.integer;
+        if (bounded) o.checks.within(param.flag, value, static_cast<int>(param.low), static_cast<int>(param.high));
+        else o.checks.at_least(param.flag, value, static_cast<int>(param.low));
+      }
+    }
+  }
 }
 
 void check_output_path(const std::string& output) {

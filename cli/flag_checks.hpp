@@ -36,6 +36,8 @@ class FlagChecks {
   }
   // refuses `option` when it was given on the command line and `applies()` holds; the message says why
   void refuse(const CLI::Option* option, std::string why, std::function<bool()> applies = [] { return true; });
+  // refuses `option` when it was given on the command line and because() gives a reason (non-empty)
+  void refuse_because(const CLI::Option* option, std::function<std::string()> because);
 
   // Throws CLI::ValidationError with the first failed check's message.
   void run() const;

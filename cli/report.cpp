@@ -10,6 +10,7 @@
 #include "cli/output_paths.hpp"
 #include "cli/number_text.hpp"
 #include "cli/progress.hpp"
+#include "engine/methods/registry.hpp"
 #include "io/atomic_file.hpp"
 #include "io/error.hpp"
 
@@ -216,9 +217,12 @@ std::string format_json_summary(const engine::RunSummary& s, const ReportContext
   if (r) {
     o << ", \"step_size\": " << json_number(p.step_size) << ", \"steps\": " << p.steps
       << ", \"tolerance\": " << json_number(p.tolerance);
-    if (p.method == engine::Method::separate)
-      o << ", \"margin\": " << json_number(p.margin) << ", \"prior_weight\": " << json_number(p.prior_weight)
-        << ", \"falloff_frames\": " << p.falloff_frames;
+    // the method's own parameters, as the registry lists them (engine/methods/registry.cpp)
+    for (const engine::MethodParam& param : engine::method_entry(p.method).params) {
+      o << ", \"" << param.name << "\": ";
+      if (param.real != nullptr) o << json_number(p.*param.real);
+      else o << p.*param.integer;
+    }
   }
   o << "},\n";
   o << "  \"worst_pairs\": [";

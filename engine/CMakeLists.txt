@@ -1,5 +1,8 @@
 # Kernels: pure computation on in-memory arrays, Eigen only.
-file(GLOB DECLASH_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB DECLASH_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/methods/*.cpp)
+# each repair method's batch kernel (engine/methods/<name>_kernel.cpp) is a kernel TU too
+file(GLOB DECLASH_METHOD_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/methods/*_kernel.cpp)
 
 # On x86-64 the batched SoA kernels are compiled twice, for baseline x86-64 and for x86-64-v3 (AVX2),
 # each variant in its own namespace (DECLASH_KERNEL_NS); BatchEngine picks one at construction by cpuid.
@@ -13,7 +16,8 @@ set(DECLASH_KERNEL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/broadphase_batch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/energy_batch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/repair_batch.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/kernel_table_batch.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/kernel_table_batch.cpp
+  ${DECLASH_METHOD_KERNEL_SOURCES})
 list(REMOVE_ITEM DECLASH_ENGINE_SOURCES ${DECLASH_KERNEL_SOURCES})
 
 # -fno-trapping-math lets GCC if-convert the lane selects (min, max, blends) next to divisions; it only

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "engine/assert.hpp"
 #include "engine/batch_state.hpp"
+#include "engine/methods/repair_method.hpp"
 #include "engine/scalar_reference.hpp"
 #include "engine/temporal_falloff.hpp"
 
@@ -83,6 +85,7 @@ bool cpu_has_avx2() {
 struct BatchEngine::State {
   State(const Params& p, int max_joints, int frames, Isa isa)
       : params(p),
+        method(make_method(p)),
         kernels(select_kernels(isa)),
         batch_frames(frames),
         model(max_joints),
@@ -129,7 +132,7 @@ struct BatchEngine::State {
         }
       } else {
         out.status = scalar::classify(out.before, out.after, params.tolerance);
-        if (params.method == Method::separate && out.status != FrameStatus::repaired) {
+        if (method->writes_only_repairs() && out.status != FrameStatus::repaired) {
           // separate writes a frame only when it repairs it: one it cannot (e.g. coincident joints, which
           // have no direction to separate along) keeps its original bits instead of drifting off
           restore_lane(s, m.num_joints, before, l);
@@ -143,22 +146,30 @@ struct BatchEngine::State {
     queued = 0;
   }
 
-  // method separate: blends the corrections into the clean neighbours, re-checks the frames that moved
-  // and polishes those the blend made collide (DESIGN §1.7, engine/temporal_falloff.hpp)
-  void smooth(const BatchModel& m, std::span<float> rotations, std::span<FrameStats> stats) {
+  // The engine's side of a method's finish(): the span of one repair() call and the re-check of the
+  // frames the method moved there.
+  struct Span final : SpanRepair {
+    Span(State& st, const BatchModel& m, std::span<float> r, std::span<FrameStats> s)
+        : state(st), model(m), frames(r), frame_stats(s) {}
+    int joints() const override { return model.num_joints; }
+    std::span<const float> original() const override { return {state.original_frames.data(), frames.size()}; }
+    std::span<float> rotations() override { return frames; }
+    std::span<const FrameStats> stats() const override { return frame_stats; }
+    void recheck(std::span<const std::uint8_t> moved, std::span<const FalloffRole> role) override {
+      state.recheck(model, frames, frame_stats, moved, role);
+    }
+    State& state;
+    const BatchModel& model;
+    std::span<float> frames;
+    std::span<FrameStats> frame_stats;
+  };
+
+  // re-checks the frames a method's finish moved and polishes those it made collide (SpanRepair::recheck)
+  void recheck(const BatchModel& m, std::span<float> rotations, std::span<FrameStats> stats,
+               std::span<const std::uint8_t> moved, std::span<const FalloffRole> role) {
     const std::size_t n = stats.size();
     const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
-    for (std::size_t f = 0; f < n; ++f) {
-      const FrameStatus status = stats[f].status;
-      role[f] = status == FrameStatus::invalid ? FalloffRole::fixed
-                : status == FrameStatus::clean ? FalloffRole::target : FalloffRole::source;
-    }
-    const std::span<const float> before(original.data(), n * frame_floats);
-    blend_corrections(m.num_joints, params.falloff_frames, before, rotations,
-                      std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
-    smooth_corrections(m.num_joints, before, rotations, std::span<float>(blended.data(), n * frame_floats),
-                       std::span<const FalloffRole>(role.data(), n), std::span<std::uint8_t>(moved.data(), n));
-
+    DECLASH_ASSERT(moved.size() >= n && role.size() >= n);
     // re-check the moved frames in detection batches (not counted: repair's inner passes never are)
     const BatchState& s = detect.state();
     std::size_t f = 0;
@@ -169,26 +180,26 @@ struct BatchEngine::State {
         const bool was_clean = role[frame] == FalloffRole::target;
         out.after = lane_parts(s, l);
         out.status = was_clean ? FrameStatus::smoothed : scalar::classify(out.before, out.after, params.tolerance);
-        out.rotation_change = largest_rotation_change(original.data() + frame * frame_floats,
+        out.rotation_change = largest_rotation_change(original_frames.data() + frame * frame_floats,
                                                       rotations.data() + frame * frame_floats, m.num_joints);
         if (out.after.total > 0.0f) {
           // the blend made it collide (or left a repaired frame colliding): polish it from the blended pose
           (was_clean ? queue : polish_queue)[static_cast<std::size_t>(was_clean ? queued++ : polish_queued++)] =
               static_cast<std::int64_t>(frame);
-          if (queued == batch_frames) flush(m, rotations.data(), original.data(), stats, true);
+          if (queued == batch_frames) flush(m, rotations.data(), original_frames.data(), stats, true);
           if (polish_queued == batch_frames) flush_sources(m, rotations.data(), stats);
         }
       }
     }
     flush_sources(m, rotations.data(), stats);
-    flush(m, rotations.data(), original.data(), stats, true);
+    flush(m, rotations.data(), original_frames.data(), stats, true);
   }
 
   // polishes the queued repaired frames that the smoothing left colliding (they keep a repair status)
   void flush_sources(const BatchModel& m, float* rotations, std::span<FrameStats> stats) {
     std::swap(queue, polish_queue);
     std::swap(queued, polish_queued);
-    flush(m, rotations, original.data(), stats, false);
+    flush(m, rotations, original_frames.data(), stats, false);
     std::swap(queue, polish_queue);
     std::swap(queued, polish_queued);
   }
@@ -232,10 +243,10 @@ struct BatchEngine::State {
     }
   }
 
-  // binds the detection model and, for method separate, the optimiser's inflated model
+  // binds the detection model and, when the method descends on one, its inflated model
   const BatchModel& bind(const Skeleton& skel) {
-    if (params.method == Method::separate) {
-      inflated.bind_inflated(skel, params, broadphase, 0.5f * params.margin);
+    if (const std::optional<float> growth = method->inflation()) {
+      inflated.bind_inflated(skel, params, broadphase, *growth);
       model.bind(skel, params, broadphase);
       model.link_inflated(&inflated.model());
       return model.model();
@@ -244,24 +255,22 @@ struct BatchEngine::State {
   }
 
   Params params;
+  std::unique_ptr<RepairMethod> method;
   const BatchKernels& kernels;
   int batch_frames;
   bool broadphase = true;
   BatchModelStore model;
-  BatchModelStore inflated;  // method separate: radii grown by margin / 2
+  BatchModelStore inflated;  // the method's descent model (method->inflation())
   BatchStateStore detect;  // detection batches, in frame order
   BatchStateStore fix;     // repair batches, compacted colliding frames
   std::vector<std::int64_t> queue;  // frame indices waiting for a repair batch
-  std::vector<std::int64_t> check_queue;   // frame indices of one re-check batch (method separate)
+  std::vector<std::int64_t> check_queue;   // frame indices of one re-check batch (recheck())
   std::vector<std::int64_t> polish_queue;  // repaired frames to polish again after smoothing
   int queued = 0;
   int polish_queued = 0;
-  // method separate, per call of repair(): the frames as they came in, and per-frame blend flags; grown
-  // to the largest span seen and then reused (a pipeline worker allocates them once, for its first shard)
-  std::vector<float> original;
-  std::vector<float> blended;  // scratch of the smoothing pass
-  std::vector<FalloffRole> role;
-  std::vector<std::uint8_t> moved;
+  // when the method needs_original(), per call of repair(): the frames as they came in; grown to the
+  // largest span seen and then reused (a pipeline worker allocates it once, for its first shard)
+  std::vector<float> original_frames;
 };
 
 BatchEngine::BatchEngine(const Params& params, int max_joints, int batch_frames)
@@ -303,19 +312,12 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
   const std::size_t lanes = static_cast<std::size_t>(s.lanes);
   st.queued = 0;
   st.polish_queued = 0;
-  const bool temporal = st.params.method == Method::separate && st.params.falloff_frames > 0;
+  const bool temporal = st.method->needs_original();
   if (temporal) {
-    if (st.original.size() < rotations.size()) {
-      st.original.resize(rotations.size());
-      st.blended.resize(rotations.size());
-    }
-    if (st.role.size() < n) {
-      st.role.resize(n);
-      st.moved.resize(n);
-    }
-    std::copy(rotations.begin(), rotations.end(), st.original.begin());
+    if (st.original_frames.size() < rotations.size()) st.original_frames.resize(rotations.size());
+    std::copy(rotations.begin(), rotations.end(), st.original_frames.begin());
   }
-  const float* reference = temporal ? st.original.data() : nullptr;
+  const float* reference = temporal ? st.original_frames.data() : nullptr;
 
   for (std::size_t begin = 0; begin < n; begin += static_cast<std::size_t>(st.batch_frames)) {
     const int count = static_cast<int>(std::min(n - begin, static_cast<std::size_t>(st.batch_frames)));
@@ -338,7 +340,8 @@ void BatchEngine::repair(const Skeleton& skel, std::span<float> rotations, std::
     }
   }
   st.flush(m, rotations.data(), reference, stats, false);
-  if (temporal) st.smooth(m, rotations, stats);
+  State::Span span(st, m, rotations, stats);
+  st.method->finish(span);
   st.count_written(m, rotations, stats, pair_hits_after.data());
 }
 

@@ -24,7 +24,11 @@ void cull_pairs(const BatchModel& model, BatchState& state, const std::int32_t* 
 void energy(const BatchModel& model, BatchState& state, std::int64_t* pair_hits);
 void energy_gradient(const BatchModel& model, BatchState& state);
 
-// engine/repair_batch.cpp
+// engine/repair_batch.cpp: the method's batch kernel, then the final energies
 void repair(const BatchModel& model, BatchState& state, Method method, std::int64_t* pair_hits);
+
+// the batch kernel of each method (engine/methods/<name>_kernel.cpp), registered in repair()
+void repair_seed(const BatchModel& model, BatchState& state);
+void repair_separate(const BatchModel& model, BatchState& state);
 
 }  // namespace declash::engine::DECLASH_KERNEL_NS

@@ -119,6 +119,7 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   model_.margin = 2.0f * radius_growth;
   // the pull-back share is a fraction: clamp it into [0, 1]
   model_.prior_weight = params.prior_weight < 0.0f ? 0.0f : (params.prior_weight > 1.0f ? 1.0f : params.prior_weight);
+  model_.relax_steps = params.relax_steps < 0 ? 0 : params.relax_steps;
   return model_;
 }
 

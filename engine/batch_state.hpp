@@ -54,6 +54,7 @@ struct BatchModel {
   const BatchModel* inflated = nullptr;
   float margin = 0.0f;                // meters of clearance the optimiser aims for
   float prior_weight = 0.0f;          // in [0, 1]: share of the deviation from the original pull back per step
+  int relax_steps = 0;                // halvings of the final move back towards the original (0: none)
 };
 
 // The mutable data of one batch. All pointers come from one BatchStateStore.
@@ -161,7 +162,7 @@ struct BatchKernels {
   void (*energy)(const BatchModel&, BatchState&, std::int64_t* pair_hits);
   // Energies, then force / moment / gradient for every lane.
   void (*energy_gradient)(const BatchModel&, BatchState&);
-  // Repair of every valid lane in place with `method` (seed: DESIGN §1.6; separate: engine/repair_batch.cpp,
+  // Repair of every valid lane in place with `method` (seed: DESIGN §1.6; separate: engine/methods/separate_kernel.cpp,
   // which descends on model.inflated): on return local_q holds the repaired frames, steps the steps taken
   // and the energy columns the final energies (of `model`, without margin); pair_hits as in energy.
   void (*repair)(const BatchModel&, BatchState&, Method method, std::int64_t* pair_hits);

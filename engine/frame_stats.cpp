@@ -31,18 +31,6 @@ bool status_agrees(const FrameStats& s, float tolerance) {
   return false;
 }
 
-const char* method_name(Method m) {
-  switch (m) {
-    case Method::seed: return "seed";
-    case Method::separate: return "separate";
-  }
-  return "unknown";
-}
-
-bool parse_method(const std::string& text, Method& out) {
-  if (text == "seed") { out = Method::seed; return true; }
-  if (text == "separate") { out = Method::separate; return true; }
-  return false;
-}
+// method_name and parse_method: engine/methods/registry.cpp
 
 }  // namespace declash::engine

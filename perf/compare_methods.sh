@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
-# Issue 7 table: runs `declash repair` with --method seed and --method separate on the same corpora and
-# prints, per corpus and method, the share of colliding frames left within 0.1 mm / 1 mm / at E = 0,
-# the median and largest joint rotation change, the jitter added and colliding frames per second.
+# Issue 7 / 12 table: runs `declash repair` with --method seed and --method separate on the same corpora
+# and prints, per corpus and method, the share of colliding frames left within 0.1 mm / 1 mm / at E = 0,
+# the median and largest joint rotation change (degrees), the jitter added, the correction's own jitter
+# (mean square second difference of the correction over the motion's: how much the correction changes
+# from frame to frame) and colliding frames per second. Corpora: 10 % and 50 % colliding (default depths,
+# 3 mm to 6 cm), a shallow-contact one (3.5 % colliding, 0.1 mm to 2.5 cm, as issue 12's) and a deep one
+# (3.5 % colliding, 1 cm to 5 cm).
 # Never pass/fail: it prints numbers for perf/RESULTS.md and the README.
 #
 # usage: perf/compare_methods.sh [DECLASH_BINARY] [WORK_DIR]
@@ -24,6 +28,9 @@ mkdir -p "$work"
 corpora=()
 "$declash" generate -o "$work/gen10.h5" --frames "$frames" --colliding 0.1 -q --force && corpora+=(gen10)
 "$declash" generate -o "$work/gen50.h5" --frames "$frames" --colliding 0.5 -q --force && corpora+=(gen50)
+"$declash" generate -o "$work/shallow.h5" --frames "$frames" --colliding 0.035 --depth 0.1mm:2.5cm -q --force &&
+  corpora+=(shallow)
+"$declash" generate -o "$work/deep.h5" --frames "$frames" --colliding 0.035 --depth 1cm:5cm -q --force && corpora+=(deep)
 import_bvh() {  # name folder unit
   if [ -d "$2" ] && "$declash" import bvh "$2" -o "$work/$1.h5" --unit "$3" --force >/dev/null; then corpora+=("$1"); fi
 }
@@ -35,11 +42,11 @@ import_bvh pymo "$real/pymo" in
 # one JSON field of a flat JSON file
 field() { awk -v key="\"$2\":" '$1 == key { v = $2; sub(/,$/, "", v); print v; exit }' "$1"; }
 
-printf '| corpus | method | colliding | within 0.1 mm | within 1 mm | E = 0 | median rot. change (rad) | max rot. change (rad) | jitter added | colliding frames/s |\n'
+printf '| corpus | method | colliding | within 0.1 mm | within 1 mm | E = 0 | median / max rot. change (deg) | jitter added | correction jitter | colliding frames/s |\n'
 printf '| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n'
 for c in "${corpora[@]}"; do
   rest=""
-  case "$c" in gen*) ;; *) rest="--exclude-rest-overlaps" ;; esac
+  case "$c" in gen*|shallow|deep) ;; *) rest="--exclude-rest-overlaps" ;; esac
   for m in seed separate; do
     # shellcheck disable=SC2086
     "$declash" repair "$work/$c.h5" -o "$work/${c}_$m.h5" --method "$m" --threads "$threads" --json "$work/${c}_$m.json" -q --force $rest $extra
@@ -48,9 +55,9 @@ for c in "${corpora[@]}"; do
     awk -v c="$c" -v m="$m" -v n="$(field "$k" colliding_frames_before)" -v a="$(field "$k" colliding_within_0p1mm)" \
         -v b="$(field "$k" colliding_within_1mm)" -v z="$(field "$k" colliding_at_zero_energy)" \
         -v med="$(field "$k" median_rotation_change)" -v mx="$(field "$k" max_rotation_change)" \
-        -v j="$(field "$k" jitter_added)" -v s="$(field "$r" seconds)" 'BEGIN {
-      p = n > 0 ? 100 / n : 0
-      printf "| %s | %s | %d | %.2f %% | %.2f %% | %.2f %% | %.5f | %.4f | %+.2f %% | %.0f |\n",
-             c, m, n, a * p, b * p, z * p, med, mx, 100 * j, (s > 0 ? n / s : 0) }'
+        -v j="$(field "$k" jitter_added)" -v cj="$(field "$k" correction_jitter)" -v s="$(field "$r" seconds)" 'BEGIN {
+      p = n > 0 ? 100 / n : 0; d = 180 / 3.14159265358979
+      printf "| %s | %s | %d | %.2f %% | %.2f %% | %.2f %% | %.3f / %.2f | %+.2f %% | %.2f %% | %.0f |\n",
+             c, m, n, a * p, b * p, z * p, med * d, mx * d, 100 * j, 100 * cj, (s > 0 ? n / s : 0) }'
   done
 done

@@ -15,7 +15,7 @@
 #include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/shard_context.hpp"
 #include "engine/pipeline/written_frames.hpp"
-#include "engine/temporal_falloff.hpp"
+#include "engine/methods/repair_method.hpp"
 
 namespace declash::engine {
 namespace {
@@ -179,10 +179,7 @@ void hash_core_frames(ShardSlot& slot, int joints) {
 
 }  // namespace
 
-int context_frames(const Params& params) {
-  // the falloff reaches falloff_frames frames, the smoothing pass after it kSmoothingRadius more
-  return params.method == Method::separate && params.falloff_frames > 0 ? params.falloff_frames + kSmoothingRadius : 0;
-}
+int context_frames(const Params& params) { return make_method(params)->context_frames(); }
 
 std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params) {
   const Skeleton base = build_skeleton(header.skeleton, params);

@@ -68,6 +68,10 @@ TEST_F(Messages, RangeErrorsNameTheFlagTheBoundAndTheValue) {
            {{"repair", file("in.h5"), "-o", file("x.h5"), "--steps", "-1"}, "--steps must be between 0 and 1000000 (got -1)"},
            {{"compare", file("in.h5"), file("rep.h5"), "--rho", "0"}, "--rho must be > 0 (got 0)"},
            {{"generate", "-o", file("g.h5"), "--frames", "0"}, "--frames must be >= 1 (got 0)"},
+           {{"generate", "-o", file("g.h5"), "--depth", "2cm:1cm"}, "MIN <= MAX <= 0.06 m (got 2cm:1cm)"},
+           {{"generate", "-o", file("g.h5"), "--depth", "0.1mm"}, "--depth must be MIN:MAX in meters (or with mm / cm)"},
+           {{"generate", "-o", file("g.h5"), "--depth", "1mm:x"}, "--depth must be MIN:MAX in meters (or with mm / cm)"},
+           {{"repair", file("in.h5"), "-o", file("r.h5"), "--relax-steps", "61"}, "--relax-steps must be between 0 and 60 (got 61)"},
        }) {
     SCOPED_TRACE(c.message);
     const ProcessResult r = declash(c.args);
@@ -78,7 +82,8 @@ TEST_F(Messages, RangeErrorsNameTheFlagTheBoundAndTheValue) {
 }
 
 TEST_F(Messages, FlagsThatDoNothingAreRefusedSayingWhy) {
-  for (const char* flag : {"--steps", "--step-size", "--margin", "--prior-weight", "--falloff-frames", "--tolerance"}) {
+  for (const char* flag :
+       {"--steps", "--step-size", "--margin", "--prior-weight", "--falloff-frames", "--relax-steps", "--tolerance"}) {
     SCOPED_TRACE(flag);
     const ProcessResult r = declash({"check", file("in.h5"), flag, "3"});
     EXPECT_EQ(r.exit_code, 64);
@@ -86,7 +91,13 @@ TEST_F(Messages, FlagsThatDoNothingAreRefusedSayingWhy) {
   }
   const ProcessResult seed = declash({"repair", file("in.h5"), "-o", file("seed.h5"), "--method", "seed", "--margin", "0.01"});
   EXPECT_EQ(seed.exit_code, 64);
-  EXPECT_NE(seed.err.find("--margin is a parameter of method separate"), std::string::npos) << seed.err;
+  EXPECT_NE(seed.err.find("--margin is a parameter of method separate; it does nothing with --method seed"),
+            std::string::npos)
+      << seed.err;
+  const ProcessResult relax =
+      declash({"repair", file("in.h5"), "-o", file("seed.h5"), "--method", "seed", "--relax-steps", "3"});
+  EXPECT_EQ(relax.exit_code, 64);
+  EXPECT_NE(relax.err.find("--relax-steps is a parameter of method separate"), std::string::npos) << relax.err;
   EXPECT_FALSE(std::filesystem::exists(file("seed.h5")));
   EXPECT_EQ(declash({"repair", file("in.h5"), "-o", file("sep.h5"), "--margin", "0.01", "-q"}).exit_code, 0);
 }

@@ -223,5 +223,41 @@ TEST(RepairSeparate, PriorPullKeepsRotationChangeAtMostTheUnpulledOne) {
   EXPECT_LE(cb[cb.size() / 2], ca[ca.size() / 2] * 1.02);
 }
 
+TEST(RepairSeparate, RelaxingMovesEachFrameLessAndKeepsItClear) {
+  // the final bisection back towards the original: every frame still at E = 0 (in double, independently),
+  // each one's largest joint change at most the unrelaxed one's, and clearly less motion overall
+  for (const Skeleton& skel : {fixtures::smpl24(), fixtures::robot()}) {
+    const unsigned seed = 1706;
+    SCOPED_TRACE("seed " + std::to_string(seed) + " joints " + std::to_string(skel.num_joints));
+    const std::vector<float> input = colliding_frames(skel, seed, 64);
+    Params plain = separate_params();
+    plain.relax_steps = 0;
+    Params relaxed = plain;
+    relaxed.relax_steps = 12;
+    const Repair a = run_engine(skel, plain, input, 32);
+    const Repair b = run_engine(skel, relaxed, input, 32);
+    const std::size_t per_frame = static_cast<std::size_t>(skel.num_joints) * 4;
+    double sum_a = 0.0, sum_b = 0.0;
+    int closer = 0;
+    for (std::size_t f = 0; f < a.stats.size(); ++f) {
+      if (a.stats[f].status != FrameStatus::repaired) continue;
+      ASSERT_EQ(b.stats[f].status, FrameStatus::repaired) << "frame " << f;
+      const double e = fixtures::pose_energy(skel, Params{}, fixtures::from_wxyz(b.output, skel.num_joints, f)).total;
+      EXPECT_LT(e, 1e-12) << "frame " << f;
+      EXPECT_EQ(b.stats[f].after.total, 0.0f) << "frame " << f;
+      EXPECT_LE(b.stats[f].rotation_change, a.stats[f].rotation_change * (1.0f + 1e-4f) + 1e-6f) << "frame " << f;
+      sum_a += a.stats[f].rotation_change;
+      sum_b += b.stats[f].rotation_change;
+      // the relaxed pose lies on the straight path from the input to the unrelaxed one
+      const float change = largest_rotation_change(&input[f * per_frame], &b.output[f * per_frame], skel.num_joints);
+      EXPECT_NEAR(change, b.stats[f].rotation_change, 1e-6f);
+      closer += b.stats[f].rotation_change < 0.95f * a.stats[f].rotation_change ? 1 : 0;
+    }
+    // the margin's clearance is given back: clearly less motion overall
+    EXPECT_LT(sum_b, 0.9 * sum_a);
+    EXPECT_GT(closer, 32);
+  }
+}
+
 }  // namespace
 }  // namespace declash::engine
