@@ -246,8 +246,8 @@ TEST(RepairSeparate, RelaxingMovesEachFrameLessAndKeepsItClear) {
       EXPECT_LT(e, 1e-12) << "frame " << f;
       EXPECT_EQ(b.stats[f].after.total, 0.0f) << "frame " << f;
       EXPECT_LE(b.stats[f].rotation_change, a.stats[f].rotation_change * (1.0f + 1e-4f) + 1e-6f) << "frame " << f;
-      sum_a += a.stats[f].rotation_change;
-      sum_b += b.stats[f].rotation_change;
+      sum_a += double(a.stats[f].rotation_change);
+      sum_b += double(b.stats[f].rotation_change);
       // the relaxed pose lies on the straight path from the input to the unrelaxed one
       const float change = largest_rotation_change(&input[f * per_frame], &b.output[f * per_frame], skel.num_joints);
       EXPECT_NEAR(change, b.stats[f].rotation_change, 1e-6f);
