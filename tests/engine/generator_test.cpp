@@ -283,7 +283,9 @@ TEST(Generator, DepthRangeBoundsTheDeepestPenetrationOfEveryCollidingFrame) {
           // begins, which is only approximate (measured: a 0.1 mm window may give 0.03 mm), so there only
           // the upper bound is held
           ++full;
-          if (label.depth >= 1e-3) ASSERT_GE(depth, 0.98 * label.depth - 2e-5) << "frame " << i;
+          if (label.depth >= 1e-3) {
+            ASSERT_GE(depth, 0.98 * label.depth - 2e-5) << "frame " << i;
+          }
           under_1mm += depth < 1e-3;
         }
       }
