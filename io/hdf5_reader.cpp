@@ -518,9 +518,11 @@ engine::MotionHeader read_header_without_frames(const std::string& path, std::in
   Hdf5Reader::Impl ignored;
   read_root_attributes(v, ignored);
   engine::MotionHeader header;
-  read_skeleton(v, header.skeleton);
+  engine::StreamHash stored_skeleton;
+  read_skeleton(v, header.skeleton, stored_skeleton);
   header.num_frames = num_frames;
-  read_clips(v, header);
+  read_clips(v, header, stored_skeleton);
+  header.stored_skeleton_hash = stored_skeleton.value();
   return header;
 }
 

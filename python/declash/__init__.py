@@ -20,6 +20,7 @@ Errors are exceptions carrying the CLI's exit code (``exit_code``): :class:`Usag
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Optional, Sequence, Union
 
@@ -119,7 +120,8 @@ def check_file(path: str, frames_out: Optional[str] = None, force: bool = False,
 
     progress(done, total) is called after each shard, with the GIL held; raising from it cancels the run.
     """
-    return json.loads(_declash._check_file(path, frames_out, force, progress, **params))
+    return json.loads(_declash._check_file(os.fspath(path), None if frames_out is None else os.fspath(frames_out),
+                                          force, progress, **params))
 
 
 def repair_file(input: str, output: str, force: bool = False,
@@ -130,14 +132,15 @@ def repair_file(input: str, output: str, force: bool = False,
     An existing output needs force=True (declash.IOError otherwise); an output that is the input is a
     UsageError. The output appears under its name only when complete.
     """
-    return json.loads(_declash._repair_file(input, output, force, progress, method=method, **params))
+    return json.loads(_declash._repair_file(os.fspath(input), os.fspath(output), force, progress, method=method,
+                                           **params))
 
 
 class DeclashFile:
     """A declash.motion file opened for reading; use :func:`open`. Datasets are read when asked for."""
 
     def __init__(self, path: str):
-        self._file = _declash._File(str(path))
+        self._file = _declash._File(os.fspath(path))
 
     path = property(lambda self: self._file.path)
     skeleton = property(lambda self: self._file.skeleton, doc="The file's Skeleton.")

@@ -223,11 +223,12 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
     throw_usage_error("quat_order must be \"xyzw\" or \"wxyz\" (got \"" + quat_order + "\")");
   if (!(fps > 0.0)) throw_usage_error("fps must be > 0");
   const int joints = static_cast<int>(skeleton.joint_parent.size());
-  if (rotations.ndim() != 3 || rotations.shape(1) != joints || rotations.shape(2) != 4)
-    throw_usage_error("rotations must have shape [frames, " + std::to_string(joints) + ", 4] for this skeleton (got " +
-                      py::str(py::tuple(py::cast(std::vector<py::ssize_t>(rotations.shape(), rotations.shape() +
-                                                                                 rotations.ndim())))).cast<std::string>() +
-                      ")");
+  if (rotations.ndim() != 3 || rotations.shape(1) != joints || rotations.shape(2) != 4) {
+    std::string shape;
+    for (py::ssize_t d = 0; d < rotations.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(rotations.shape(d));
+    throw_usage_error("rotations must have shape [frames, " + std::to_string(joints) + ", 4] for this skeleton (got [" +
+                      shape + "])");
+  }
   const std::int64_t frames = rotations.shape(0);
   if (frames == 0) throw_usage_error("rotations holds no frames");
   const ArrayView input = view_of(rotations, "rotations");

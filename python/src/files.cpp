@@ -13,6 +13,7 @@
 #include "cli/report.hpp"
 #include "errors.hpp"
 #include "gil_progress.hpp"
+#include "io/error.hpp"
 #include "io/hdf5_numeric.hpp"
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"

@@ -59,7 +59,12 @@ Skeleton(names, parents, offsets, sphere_radius=None)
 Raises declash.DataError when the arrays do not make a valid tree.)")
       .def(py::init(&make_skeleton), py::arg("names"), py::arg("parents"), py::arg("offsets"),
            py::arg("sphere_radius") = py::none())
-      .def_static("from_file", &skeleton_from_file, py::arg("path"),
+      .def_static(
+          "from_file",
+          [](const py::object& path) {
+            return skeleton_from_file(py::module_::import("os").attr("fspath")(path).cast<std::string>());
+          },
+          py::arg("path"),
                   "The skeleton of a declash.motion HDF5 file (checked in a child process first: a hostile file raises).")
       .def_static(
           "preset",

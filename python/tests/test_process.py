@@ -1,5 +1,6 @@
 """Good behaviour inside a Python process: the GIL released, threads bounded, Ctrl-C, no leaks."""
 
+import gc
 import os
 import signal
 import sys
@@ -74,6 +75,7 @@ def rss_bytes():
 def test_repeated_calls_leak_no_references_or_memory(corpus_arrays):
     skel, rot, root, clips = corpus_arrays
     small = np.ascontiguousarray(rot[:2000])
+    gc.collect()  # tracebacks of earlier tests (KeyboardInterrupt) hold frames in cycles
     refs = sys.getrefcount(small), sys.getrefcount(skel)
     for _ in range(5):  # warm up allocator pools
         declash.repair(skel, small, method="seed", steps=10)
@@ -83,6 +85,7 @@ def test_repeated_calls_leak_no_references_or_memory(corpus_arrays):
         c = declash.check(skel, small)
         del r, c
     grown = rss_bytes() - before
+    gc.collect()
     assert (sys.getrefcount(small), sys.getrefcount(skel)) == refs
     # each call allocates ~2000 x 24 x 4 x 4 = 768 KB of results: 60 leaked calls would be > 45 MB
     assert grown < 16 * 1024 * 1024, grown
