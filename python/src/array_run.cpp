@@ -23,28 +23,24 @@ struct ArrayView {
   bool is_double = false;
   std::vector<py::ssize_t> strides;
 
-  double at(py::ssize_t a, py::ssize_t b, py::ssize_t c = 0) const {
-    const char* p = data + a * strides[0] + b * strides[1] + (strides.size() > 2 ? c * strides[2] : 0);
-    if (is_double) {
-      double v;
-      std::memcpy(&v, p, sizeof v);
-      return v;
-    }
-    float v;
-    std::memcpy(&v, p, sizeof v);
-    return static_cast<double>(v);
+  const char* address(py::ssize_t a, py::ssize_t b, py::ssize_t c) const {
+    return data + a * strides[0] + b * strides[1] + (strides.size() > 2 ? c * strides[2] : 0);
   }
-  float at_float(py::ssize_t a, py::ssize_t b, py::ssize_t c) const {
-    // float32 input keeps its bits (a NaN payload too); float64 is narrowed as libhdf5 narrows it
-    const char* p = data + a * strides[0] + b * strides[1] + c * strides[2];
-    if (!is_double) {
-      float v;
-      std::memcpy(&v, p, sizeof v);
-      return v;
-    }
-    double v;
+  template <class T>
+  static T load(const char* p) {
+    T v;
     std::memcpy(&v, p, sizeof v);
-    return static_cast<float>(v);
+    return v;
+  }
+  // the stored value, exactly
+  double at(py::ssize_t a, py::ssize_t b, py::ssize_t c = 0) const {
+    const char* p = address(a, b, c);
+    return is_double ? load<double>(p) : static_cast<double>(load<float>(p));
+  }
+  // float32 input keeps its bits (a NaN payload too); float64 is narrowed as libhdf5 narrows it
+  float at_float(py::ssize_t a, py::ssize_t b, py::ssize_t c) const {
+    const char* p = address(a, b, c);
+    return is_double ? static_cast<float>(load<double>(p)) : load<float>(p);
   }
 };
 

@@ -150,7 +150,9 @@ TEST(BvhLayout, ARepairCarriesTheLayoutAndExportsInIt) {
   EXPECT_LT(worst, 1e-5);
   r = declash({"check", dir.file("rr.h5"), "--json", "-", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(test::json_field(r.out, "colliding_frames_before"), 0.0) << r.out;
+  // the repair ends each frame just clear (the least-change relaxation stops at E = 0), and the BVH text
+  // rounds every angle to the file's decimals: contacts may come back, but no deeper than the tolerance
+  EXPECT_LE(test::json_field(r.out, "max_penetration_before"), 1e-4) << r.out;
 }
 
 TEST(BvhLayout, ImportRefusesAnOutputThatIsOneOfTheFilesItReads) {

@@ -107,6 +107,7 @@ inline double energy_norm_rounding(const engine::Skeleton& skel, const engine::P
   engine::scalar::forward_kinematics<double>(skel, pose.data(), Vec3<double>::Zero(), x.data(), world.data());
   engine::Skeleton grown = skel;
   for (float& r : grown.joint_radius) r = static_cast<float>(double(r) + delta);
+  for (float& r : grown.bone_radius) r = static_cast<float>(double(r) + delta);  // capsules have their own
   std::vector<std::uint8_t> penetrating;
   engine::scalar::energy<double>(grown, params, x.data(), &penetrating);
   const double pairs = double(std::count(penetrating.begin(), penetrating.end(), 1));
