@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "io/error.hpp"
+#include "tests/support/temp_path.hpp"
 
 namespace declash::io {
 namespace {
@@ -28,7 +29,7 @@ std::string body(double neck, int frames, const std::string& head_name = "Head")
 class BvhImport : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / ("declash_bvh_import_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    root_ = test_support::unique_temp_path("declash_bvh_import_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root_);
     fs::create_directories(root_);
   }

@@ -16,6 +16,7 @@
 #include "io/bvh_writer.hpp"
 #include "io/error.hpp"
 #include "tests/io/bvh_test_support.hpp"
+#include "tests/support/temp_path.hpp"
 
 namespace declash::io {
 namespace {
@@ -91,7 +92,7 @@ TEST_F(RealBvh, RoundTripThroughBvhKeepsGlobalPositions) {
     SCOPED_TRACE(file.string());
     const LengthUnit unit = unit_for(file);
     const engine::MotionData first = import_bvh({{file, "clip"}}, unit);
-    const fs::path out = fs::temp_directory_path() / ("declash_bvh_roundtrip_" + file.filename().string());
+    const fs::path out = test_support::unique_temp_path("declash_bvh_roundtrip_" + file.stem().string(), ".bvh");
     write_bvh_file(out, first.header, 0, first.frames, unit);
     const engine::MotionData second = import_bvh({{out, "clip"}}, unit);
     fs::remove(out);

@@ -17,6 +17,7 @@
 #include "io/euler.hpp"
 #include "tests/io/bvh_layout_rigs.hpp"
 #include "tests/io/bvh_test_support.hpp"
+#include "tests/support/temp_path.hpp"
 
 namespace declash::io {
 namespace {
@@ -30,7 +31,7 @@ struct Imported {
 };
 
 Imported import_text(const std::string& text, const std::string& name) {
-  const fs::path file = fs::temp_directory_path() / ("declash_bvh_source_" + name + ".bvh");
+  const fs::path file = test_support::unique_temp_path("declash_bvh_source_" + name, ".bvh");
   std::ofstream(file, std::ios::binary) << text;
   Imported out;
   out.data = import_bvh({{file, name}}, centimeters(), nullptr, nullptr, &out.layout);

@@ -14,6 +14,7 @@
 #include "io/bvh_reader.hpp"
 #include "io/error.hpp"
 #include "io/euler.hpp"
+#include "tests/support/temp_path.hpp"
 
 namespace declash::io {
 namespace {
@@ -230,7 +231,7 @@ TEST(BvhWriter, RejectsWhatCannotBeWritten) {
 
 TEST(BvhWriter, WritesEveryClipToItsOwnFile) {
   const engine::MotionData d = random_data(8, 7, 5, 3);
-  const fs::path folder = fs::temp_directory_path() / "declash_bvh_writer_test";
+  const fs::path folder = test_support::unique_temp_path("declash_bvh_writer_test");
   fs::remove_all(folder);
   const std::vector<fs::path> files = write_bvh_clips(folder, d);
   ASSERT_EQ(files.size(), 3u);
