@@ -8,7 +8,8 @@
 //   rest_overlap  the pair already overlaps in the rest pose (MoveIt's "Default")
 //   rigid         the pair's distance never changes across the data and they overlap (structural)
 //   excluded      an explicit exclude rule (by name or glob) or an SRDF <disable_collisions>
-// and an explicit include rule brings back a pair any rule but adjacent and no_shape took out.
+// and an explicit include rule brings back a pair any rule but adjacent and no_shape took out. An explicit
+// pair list (PairRules::only, a robot's pairs) replaces all of them but excluded.
 //
 // Shape names: a sphere is named by its joint ("L_Wrist"), a capsule by its bone "Parent-Child"
 // ("L_Elbow-L_Wrist"), as in the pair table.
@@ -39,6 +40,9 @@ struct PairRules {
   std::vector<PairPattern> exclude;  // explicit excludes (user rules, SRDF)
   std::vector<PairPattern> include;  // explicit includes, applied last
   std::vector<PairPattern> rigid;    // pairs a data pass found rigid (exact names), applied after rest_overlap
+  // non-empty: exactly these pairs (of colliders) are tested, less any an exclude rule names; the other
+  // rules are off, and unlisted pairs are `excluded` ("not in the model's pair list"). A robot's pairs.
+  std::vector<PairPattern> only;
 };
 
 // True when the pair (x, y) of shape names matches p in either order.

@@ -67,7 +67,9 @@ std::string validate_skeleton(const SkeletonSpec& spec) {
     return "expected " + std::to_string(joints) + " sphere collider flags, got " + std::to_string(spec.joint_collides.size());
   if (!spec.bone_collides.empty() && spec.bone_collides.size() != joints)
     return "expected " + std::to_string(joints) + " capsule collider flags, got " + std::to_string(spec.bone_collides.size());
-  return {};
+  if (!spec.bone_name.empty() && spec.bone_name.size() != joints)
+    return "expected " + std::to_string(joints) + " bone names, got " + std::to_string(spec.bone_name.size());
+  return validate_joint_dofs(spec.joint_dof, spec.joint_name);
 }
 
 int tree_distance(const std::vector<std::int32_t>& parent, int i, int j) {
@@ -85,13 +87,21 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params) {
   return build_skeleton(spec, params, PairRules{});
 }
 
-Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const PairRules& rules) {
+Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const PairRules& run_rules) {
   DECLASH_ASSERT(validate_skeleton(spec).empty());
+  PairRules listed;
+  if (!spec.listed_pairs.empty()) {
+    listed = run_rules;
+    listed.only.insert(listed.only.end(), spec.listed_pairs.begin(), spec.listed_pairs.end());
+  }
+  const PairRules& rules = spec.listed_pairs.empty() ? run_rules : listed;
   Skeleton skel;
   skel.num_joints = static_cast<int>(spec.joint_parent.size());
   skel.joint_name = spec.joint_name;
   skel.joint_parent = spec.joint_parent;
   skel.joint_offset = spec.joint_offset;
+  skel.joint_dof = spec.joint_dof;
+  skel.bone_name = spec.bone_name;
   const int joints = skel.num_joints;
 
   // radii: r_j = rho |t_j|; the root uses its rest offset, never a frame's root translation
@@ -157,9 +167,34 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const Pa
     return false;
   };
 
+  // an explicit pair list (a robot description's <pair>s) replaces every other rule: exactly the listed
+  // pairs of colliders are tested
+  auto decide_listed = [&](bool capsule, int a, int b, bool both_collide, const std::string& x, const std::string& y) {
+    if (!both_collide) {
+      skel.excluded_pairs.push_back({capsule, a, b, PairReason::no_shape, {}});
+      return;
+    }
+    for (const PairPattern& p : rules.exclude)
+      if (pair_pattern_matches(p, x, y)) {
+        skel.excluded_pairs.push_back({capsule, a, b, PairReason::excluded, p.why});
+        return;
+      }
+    for (const PairPattern& p : rules.only)
+      if (pair_pattern_matches(p, x, y)) {
+        if (capsule) skel.capsule_pairs.push_back({a, b});
+        else skel.sphere_pairs.push_back({a, b});
+        return;
+      }
+    skel.excluded_pairs.push_back({capsule, a, b, PairReason::excluded, "not in the model's pair list"});
+  };
+
   // joint pairs: far enough apart in the tree, and never siblings (they sit side by side by construction)
   for (int i = 0; i < joints; ++i) {
     for (int j = i + 1; j < joints; ++j) {
+      if (!rules.only.empty()) {
+        decide_listed(false, i, j, sphere_collides(i) && sphere_collides(j), skel.joint_name[i], skel.joint_name[j]);
+        continue;
+      }
       const bool siblings = i > 0 && skel.joint_parent[i] == skel.joint_parent[j];
       if (siblings || tree_distance(skel.joint_parent, i, j) <= params.exclude_depth) {
         skel.excluded_pairs.push_back({false, i, j, PairReason::adjacent, {}});
@@ -188,6 +223,10 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const Pa
   // bone pairs that share no joint
   for (int m = 1; m < joints; ++m) {
     for (int n = m + 1; n < joints; ++n) {
+      if (!rules.only.empty()) {
+        decide_listed(true, m, n, capsule_collides(m) && capsule_collides(n), capsule_name(skel, m), capsule_name(skel, n));
+        continue;
+      }
       if (bones_share_joint(skel.joint_parent, m, n)) {
         skel.excluded_pairs.push_back({true, m, n, PairReason::adjacent, {}});
         continue;
@@ -218,6 +257,7 @@ Skeleton build_skeleton(const SkeletonSpec& spec, const Params& params, const Pa
 std::string sphere_name(const Skeleton& skel, int joint) { return skel.joint_name[joint]; }
 
 std::string capsule_name(const Skeleton& skel, int bone) {
+  if (static_cast<std::size_t>(bone) < skel.bone_name.size() && !skel.bone_name[bone].empty()) return skel.bone_name[bone];
   return skel.joint_name[skel.joint_parent[bone]] + "-" + skel.joint_name[bone];
 }
 

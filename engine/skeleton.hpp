@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/joint_dof.hpp"
 #include "engine/pair_rules.hpp"
 #include "engine/params.hpp"
 
@@ -24,6 +25,14 @@ struct SkeletonSpec {
   // Not stored in a file (a file stores radii); set by resolve_shapes for a run.
   std::vector<std::uint8_t> joint_collides;
   std::vector<std::uint8_t> bone_collides;
+  // [J] joint frames and degrees of freedom (engine/joint_dof.hpp), or empty: a free root, ball joints
+  std::vector<JointDof> joint_dof;
+  // [J] the name of bone j's capsule in the pair table, or empty (or an empty entry): "Parent-Child".
+  // Robot collision geoms are bones between fixed helper joints and keep the description's geom names.
+  std::vector<std::string> bone_name;
+  // a robot description's explicit collision pairs (shape names): when non-empty, exactly these pairs
+  // are tested (PairRules::only), whatever the run's other rules
+  std::vector<PairPattern> listed_pairs;
 };
 
 // A pair left out of the tables, and the rule that left it out (engine/pair_rules.hpp).
@@ -63,6 +72,8 @@ struct Skeleton {
   std::vector<float> joint_radius;   // [J] sphere radius, meters
   std::vector<float> bone_radius;    // [J] capsule radius of bone j, meters; 0 for the root (no bone)
   std::vector<float> bone_length;    // [J] |offset_j| for non-root joints, 0 for the root
+  std::vector<JointDof> joint_dof;   // [J] or empty (every joint a ball), as in the spec
+  std::vector<std::string> bone_name;  // [J] or empty, as in the spec
 
   std::vector<JointPair> sphere_pairs;   // tree distance > exclude_depth, never siblings
   std::vector<BonePair> capsule_pairs;   // bones that share no joint

@@ -1,0 +1,144 @@
+#include "engine/joint_dof.hpp"
+
+#include <cmath>
+
+namespace declash::engine {
+namespace {
+
+using Quat = std::array<double, 4>;  // w, x, y, z
+
+Quat multiply(const Quat& a, const Quat& b) {
+  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+}
+
+Quat widen(const std::array<float, 4>& q) { return {q[0], q[1], q[2], q[3]}; }
+
+Quat conjugate(const std::array<float, 4>& q) { return {q[0], -double(q[1]), -double(q[2]), -double(q[3])}; }
+
+std::array<double, 3> widen(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
+
+double norm2(const Quat& q) { return q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]; }
+
+std::string label(const std::vector<std::string>& names, std::size_t j) {
+  std::string text = "joint " + std::to_string(j);
+  if (j < names.size()) text += " (" + names[j] + ")";
+  return text;
+}
+
+bool is_unit(double norm2) { return std::abs(norm2 - 1.0) <= 1e-4; }
+
+}  // namespace
+
+const char* dof_type_name(DofType type) {
+  switch (type) {
+    case DofType::ball: return "ball";
+    case DofType::hinge: return "hinge";
+    case DofType::slide: return "slide";
+    case DofType::fixed: return "fixed";
+    case DofType::free: return "free";
+  }
+  return "?";
+}
+
+std::optional<DofType> parse_dof_type(std::string_view name) {
+  for (DofType t : {DofType::ball, DofType::hinge, DofType::slide, DofType::fixed, DofType::free})
+    if (name == dof_type_name(t)) return t;
+  return std::nullopt;
+}
+
+int coordinate_count(DofType type) {
+  switch (type) {
+    case DofType::hinge:
+    case DofType::slide: return 1;
+    case DofType::ball: return 4;
+    case DofType::fixed:
+    case DofType::free: return 0;
+  }
+  return 0;
+}
+
+std::vector<int> coordinate_offsets(const std::vector<JointDof>& dofs, int* total) {
+  std::vector<int> offsets(dofs.size());
+  int next = 0;
+  for (std::size_t j = 0; j < dofs.size(); ++j) {
+    offsets[j] = next;
+    if (j > 0) next += coordinate_count(dofs[j].type);  // the root's pose is stored apart
+  }
+  if (total != nullptr) *total = next;
+  return offsets;
+}
+
+std::string validate_joint_dofs(const std::vector<JointDof>& dofs, const std::vector<std::string>& joint_name) {
+  if (dofs.empty()) return {};
+  if (dofs.size() != joint_name.size())
+    return "expected " + std::to_string(joint_name.size()) + " joint types, got " + std::to_string(dofs.size());
+  if (dofs[0].type != DofType::free && dofs[0].type != DofType::ball)
+    return label(joint_name, 0) + ": the root must be a free joint, got " + dof_type_name(dofs[0].type);
+  for (std::size_t j = 0; j < dofs.size(); ++j) {
+    const JointDof& d = dofs[j];
+    if (j > 0 && d.type == DofType::free) return label(joint_name, j) + ": only the root may be a free joint";
+    const double f2 = norm2(widen(d.frame));
+    if (!std::isfinite(f2) || !is_unit(f2)) return label(joint_name, j) + ": the joint frame is not a unit quaternion";
+    if (d.type == DofType::hinge || d.type == DofType::slide) {
+      const std::array<double, 3> a = widen(d.axis);
+      const double a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+      if (!std::isfinite(a2) || !is_unit(a2))
+        return label(joint_name, j) + ": " + dof_type_name(d.type) + " axis is not a unit vector";
+    }
+    if (std::isnan(d.lower) || std::isnan(d.upper) || d.lower > d.upper)
+      return label(joint_name, j) + ": range [" + std::to_string(d.lower) + ", " + std::to_string(d.upper) +
+             "] is empty or not a number";
+  }
+  return {};
+}
+
+std::array<double, 4> joint_local_rotation(const JointDof& dof, const double* coords) {
+  const Quat frame = widen(dof.frame);
+  switch (dof.type) {
+    case DofType::hinge: {
+      const double half = 0.5 * coords[0];
+      const double s = std::sin(half);
+      const std::array<double, 3> a = widen(dof.axis);
+      return multiply(frame, {std::cos(half), s * a[0], s * a[1], s * a[2]});
+    }
+    case DofType::ball: {
+      const double n = std::sqrt(coords[0] * coords[0] + coords[1] * coords[1] + coords[2] * coords[2] + coords[3] * coords[3]);
+      return multiply(frame, {coords[0] / n, coords[1] / n, coords[2] / n, coords[3] / n});
+    }
+    case DofType::slide:
+    case DofType::fixed:
+    case DofType::free: return frame;
+  }
+  return frame;
+}
+
+void joint_coordinates(const JointDof& dof, const float* local, const double* hint, double* coords) {
+  const Quat r = multiply(conjugate(dof.frame), {local[0], local[1], local[2], local[3]});
+  switch (dof.type) {
+    case DofType::hinge: {
+      const std::array<double, 3> a = widen(dof.axis);
+      const double along = r[1] * a[0] + r[2] * a[1] + r[3] * a[2];
+      double angle = 2.0 * std::atan2(along, r[0]);  // in (-2 pi, 2 pi]
+      const double pi = 3.14159265358979323846;
+      const double target = hint != nullptr ? *hint : 0.0;
+      angle += 2.0 * pi * std::round((target - angle) / (2.0 * pi));
+      coords[0] = angle;
+      return;
+    }
+    case DofType::ball: {
+      double sign = r[0] < 0.0 ? -1.0 : 1.0;
+      if (hint != nullptr)
+        sign = (r[0] * hint[0] + r[1] * hint[1] + r[2] * hint[2] + r[3] * hint[3]) < 0.0 ? -1.0 : 1.0;
+      for (int k = 0; k < 4; ++k) coords[k] = sign * r[k];
+      return;
+    }
+    case DofType::slide: coords[0] = hint != nullptr ? *hint : 0.0; return;
+    case DofType::fixed:
+    case DofType::free: return;
+  }
+}
+
+}  // namespace declash::engine

@@ -1,0 +1,63 @@
+#pragma once
+// Joint frames and degrees of freedom: what a robot description adds to the skeleton model (README,
+// "Robots"). Joint j's local rotation (relative to its parent's frame) is
+//   local_j = frame_j * dof_j(coordinates),
+// frame_j a fixed rotation (a URDF joint's origin rpy, an MJCF body's orientation) and dof_j the joint's
+// own motion: a rotation about `axis` by the angle (hinge), a free quaternion (ball), none (fixed, slide).
+// The root (joint 0) is free: its rotation and translation are the frame's own and a repair never moves
+// them. A skeleton without joint_dof (BVH, SMPL, declash's own rigs) is a free root and ball joints.
+//
+// A skeleton's coordinates, in joint order, are MuJoCo's qpos without the root: one angle per hinge
+// (radians), one position per slide (meters), four values (w, x, y, z) per ball joint, none for fixed
+// joints and the root.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace declash::engine {
+
+enum class DofType : std::uint8_t { ball = 0, hinge = 1, slide = 2, fixed = 3, free = 4 };
+
+// "ball", "hinge", "slide", "fixed", "free"
+const char* dof_type_name(DofType type);
+std::optional<DofType> parse_dof_type(std::string_view name);
+
+struct JointDof {
+  DofType type = DofType::ball;
+  std::array<float, 3> axis{0.0f, 0.0f, 1.0f};   // hinge, slide: unit axis in the joint's frame
+  float lower = -std::numeric_limits<float>::infinity();  // hinge: radians, slide: meters
+  float upper = std::numeric_limits<float>::infinity();
+  std::array<float, 4> frame{1.0f, 0.0f, 0.0f, 0.0f};     // fixed rotation (w, x, y, z), unit
+
+  bool limited() const { return lower > -std::numeric_limits<float>::infinity() || upper < std::numeric_limits<float>::infinity(); }
+  // true when a repair may change this joint's rotation
+  bool rotates() const { return type == DofType::ball || type == DofType::hinge; }
+};
+
+// Coordinates of one joint of this type: hinge and slide 1, ball 4, fixed and free 0.
+int coordinate_count(DofType type);
+
+// Offset of each joint's coordinates in a frame's coordinate row ([J]), and their total.
+std::vector<int> coordinate_offsets(const std::vector<JointDof>& dofs, int* total = nullptr);
+
+// Empty when dofs (sized J, or empty) is valid: the root free (or a ball, for skeletons written before
+// joint frames existed), no other joint free, unit axes and frames, lower <= upper, nothing NaN.
+// Otherwise a message naming the joint, e.g. "joint 4 (left_knee_joint): hinge axis is not a unit vector".
+std::string validate_joint_dofs(const std::vector<JointDof>& dofs, const std::vector<std::string>& joint_name);
+
+// Joint j's local rotation (w, x, y, z) from its coordinates (coordinate_count values at `coords`).
+// A ball's quaternion is normalised; fixed and slide joints give their frame.
+std::array<double, 4> joint_local_rotation(const JointDof& dof, const double* coords);
+
+// The coordinates that give `local` (w, x, y, z): a hinge's angle is the twist of frame^-1 * local about
+// its axis, taken within pi of `hint` (the angle it had before, so a continuous joint keeps its turns);
+// a ball's quaternion is frame^-1 * local on the side of `hint` (4 values, or nullptr: w >= 0); slide
+// joints keep *hint (0 without one).
+void joint_coordinates(const JointDof& dof, const float* local, const double* hint, double* coords);
+
+}  // namespace declash::engine
