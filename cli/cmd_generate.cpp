@@ -11,7 +11,10 @@
 #include "cli/number_text.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
+#include "cli/robot_model_file.hpp"
 #include "datasets/generator.hpp"
+#include "datasets/robot_corpus.hpp"
+#include "engine/pipeline/memory_frames.hpp"
 #include "engine/pipeline/copy_frames.hpp"
 #include "io/hdf5_writer.hpp"
 
@@ -60,6 +63,7 @@ void parse_depth(const std::string& text, datasets::GeneratorOptions& g) {
 struct GenerateOptions {
   std::string output;
   std::string skeleton = "smpl24";
+  std::string model;  // a robot description: a joint-angle corpus of that robot
   std::int64_t frames = 100000;
   int clips = 20;
   std::uint64_t seed = 1;
@@ -75,12 +79,69 @@ struct GenerateOptions {
   FlagChecks checks;
 };
 
+io::WriteOptions write_options(const GenerateOptions& o) {
+  io::WriteOptions w;
+  w.mode = io::WriteMode::frames;
+  w.quat_order = *io::parse_quat_order(o.quat_order);
+  w.layout.chunk_frames = o.chunk_frames;
+  w.layout.gzip_level = o.compression == "gzip" ? 4 : -1;
+  w.layout.shuffle = o.compression == "gzip";
+  w.command = "generate";
+  return w;
+}
+
+// --model: smooth joint-angle trajectories of the robot within its ranges, some driven into self-collision
+void generate_robot(const GenerateOptions& o) {
+  const io::RobotModel model = load_robot_model(o.model);
+  datasets::RobotCorpusOptions r;
+  r.frames = o.frames;
+  r.clips = o.clips;
+  r.seed = o.seed;
+  r.colliding_fraction = o.colliding;
+  r.fps = o.fps;
+  datasets::GeneratorOptions g;
+  parse_depth(o.depth, g);
+  r.depth = std::sqrt(g.min_depth * g.max_depth);  // the middle of the log-uniform range
+  datasets::RobotCorpus corpus;
+  try {
+    corpus = datasets::generate_robot_corpus(model.skeleton, r);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("generate", o.model + ": " + e.what());
+  }
+  const io::WriteOptions w = write_options(o);
+  io::Hdf5Writer writer(o.output, corpus.data.header, w);
+  Progress progress("generate", o.quiet);
+  engine::MemorySource source(corpus.data, o.chunk_frames);
+  engine::copy_frames(source, writer, 8 * o.chunk_frames,
+                      [&](std::int64_t done, std::int64_t total) { progress.update(done, total); });
+  progress.finish();
+  std::int64_t colliding = 0, reached = 0;
+  for (const datasets::RobotCollisionWindow& win : corpus.windows) {
+    colliding += win.length;
+    reached += win.reached < 0.0 ? 1 : 0;
+    spdlog::debug("frames {}-{}: {} driven to {:.4f} m", win.start, win.start + win.length - 1, win.pair, win.reached);
+  }
+  if (!o.quiet)
+    spdlog::info("wrote {}: {} frames in {} clips ({} from {}, seed {}, {} stretches of {} frames driven into collision, {} reached it)",
+                 o.output, o.frames, o.clips, o.skeleton, o.model, o.seed, corpus.windows.size(), colliding, reached);
+}
+
 void generate(const GenerateOptions& o) {
   o.checks.run();
   apply_verbosity(o.quiet, o.log_level);
+  const bool robot_model = o.skeleton != "smpl24" && o.skeleton != "robot";
+  if (robot_model && o.model.empty())
+    throw CLI::ValidationError("--skeleton " + o.skeleton + " needs --model FILE (the robot's URDF or MJCF)");
+  if (!robot_model && !o.model.empty())
+    throw CLI::ValidationError("--model needs --skeleton with the robot's name (g1, h1 or model), not " + o.skeleton);
   OutputPaths paths(o.force);
+  if (!o.model.empty()) paths.add_input(o.model, "--model");
   paths.add_output(o.output, "-o");
   paths.check();
+  if (robot_model) {
+    generate_robot(o);
+    return;
+  }
   datasets::GeneratorOptions g;
   g.skeleton = o.skeleton == "robot" ? datasets::SkeletonKind::robot : datasets::SkeletonKind::smpl24;
   g.frames = o.frames;
@@ -96,13 +157,7 @@ void generate(const GenerateOptions& o) {
     throw CLI::ValidationError("generate", e.what());
   }
 
-  io::WriteOptions w;
-  w.mode = io::WriteMode::frames;
-  w.quat_order = *io::parse_quat_order(o.quat_order);
-  w.layout.chunk_frames = o.chunk_frames;
-  w.layout.gzip_level = o.compression == "gzip" ? 4 : -1;
-  w.layout.shuffle = o.compression == "gzip";
-  w.command = "generate";
+  const io::WriteOptions w = write_options(o);
   io::Hdf5Writer writer(o.output, source->header(), w);
   Progress progress("generate", o.quiet);
   engine::copy_frames(*source, writer, 8 * o.chunk_frames,
@@ -119,9 +174,12 @@ void add_generate_command(CLI::App& app) {
   auto o = std::make_shared<GenerateOptions>();
   CLI::App* cmd = app.add_subcommand("generate", "Write a deterministic synthetic corpus (same seed, same bytes)");
   cmd->add_option("-o,--output", o->output, "Output HDF5 file")->required();
-  cmd->add_option("--skeleton", o->skeleton, "smpl24 (SMPL-like, 24 joints) or robot (H1-like humanoid)")
-      ->check(CLI::IsMember({"smpl24", "robot"}))
+  cmd->add_option("--skeleton", o->skeleton,
+                  "smpl24 (SMPL-like, 24 joints), robot (H1-like humanoid), or g1 / h1 / model with --model: joint "
+                  "angles of that robot")
+      ->check(CLI::IsMember({"smpl24", "robot", "g1", "h1", "model"}))
       ->capture_default_str();
+  cmd->add_option("--model", o->model, "Robot description (URDF or MJCF) for --skeleton g1 / h1 / model");
   cmd->add_option("--frames", o->frames, "Total frames")->capture_default_str();
   cmd->add_option("--clips", o->clips, "Number of clips")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();

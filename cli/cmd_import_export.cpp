@@ -262,6 +262,7 @@ void add_import_command(CLI::App& app) {
   add_force_flag(*cmd, o->force, "; import even when --unit gives a body under 0.3 m or over 3 m");
   cmd->callback([o] { import_bvh(*o); });
   add_import_smpl_command(*import);
+  add_import_robot_command(*import);
 }
 
 void add_export_command(CLI::App& app) {
@@ -287,6 +288,7 @@ void add_export_command(CLI::App& app) {
     export_bvh(*o);
   });
   add_export_smpl_command(*exp);
+  add_export_robot_command(*exp);
 }
 
 }  // namespace declash::cli

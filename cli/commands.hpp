@@ -18,5 +18,8 @@ void add_report_command(CLI::App& app);
 void add_import_smpl_command(CLI::App& import);
 void add_export_smpl_command(CLI::App& exp);
 void add_pairs_command(CLI::App& app);
+// import robot / export robot (cmd_robot.cpp)
+void add_import_robot_command(CLI::App& import);
+void add_export_robot_command(CLI::App& exp);
 
 }  // namespace declash::cli

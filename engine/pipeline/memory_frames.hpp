@@ -28,6 +28,12 @@ class MemorySource final : public FrameSource {
     std::copy_n(data_.frames.local_rotation.begin() + static_cast<std::ptrdiff_t>(begin * rot),
                 static_cast<std::ptrdiff_t>(count * rot), out.local_rotation.begin());
     std::copy_n(data_.frames.root_translation.begin() + begin * 3, count * 3, out.root_translation.begin());
+    out.joint_position.clear();
+    if (!data_.frames.joint_position.empty() && data_.frames.count > 0) {
+      const std::size_t p = data_.frames.joint_position.size() / static_cast<std::size_t>(data_.frames.count);
+      out.joint_position.assign(data_.frames.joint_position.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(begin) * p),
+                                data_.frames.joint_position.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(begin + count) * p));
+    }
   }
 
  private:

@@ -37,6 +37,9 @@ struct FrameBlock {
   // [count] InputChecksum::frame_hash of each frame as the source stores it (its own precision and
   // order), or empty: then the checksum hashes the float32 values above. resize() empties it.
   std::vector<std::uint64_t> stored_hash;
+  // [count][P] joint coordinates (engine/joint_dof.hpp: P = coordinate count of the skeleton's joint_dof),
+  // double; empty when the skeleton has no joint_dof or the source holds none
+  std::vector<double> joint_position;
 
   // Sizes the arrays for count frames of J joints; keeps capacity, so reuse allocates nothing.
   void resize(std::int64_t frames, int joints) {

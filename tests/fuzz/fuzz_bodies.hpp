@@ -19,6 +19,7 @@
 #include "io/bvh_reader.hpp"
 #include "io/error.hpp"
 #include "io/hdf5_reader.hpp"
+#include "io/robot/joint_csv.hpp"
 
 namespace declash::fuzz {
 
@@ -79,6 +80,34 @@ inline bool run_hdf5_input(const std::uint8_t* data, std::size_t size) {
       require(block.count == count, "block size");
       for (const float t : block.root_translation) require(std::isfinite(t), "root translations are finite");
     }
+    return true;
+  } catch (const io::Error&) {
+    return false;
+  }
+}
+
+// Joint-angle CSV text (io/robot/joint_csv) for a robot of 0-31 joints (the first byte's low bits): it
+// parses or is refused; a parsed file's values are finite, every kept row writes back as itself, and a
+// row formatted afresh reads back to the same doubles. Returns true when it was accepted.
+inline bool run_robot_csv_input(std::string_view bytes) {
+  if (bytes.empty()) return false;
+  const int joints = static_cast<unsigned char>(bytes[0]) & 31;
+  try {
+    const io::JointCsvText t = io::parse_joint_csv(bytes.substr(1), joints, "fuzz.csv");
+    require(t.width == 7 + joints && t.frames > 0, "width and frames");
+    require(t.values.size() == static_cast<std::size_t>(t.frames) * static_cast<std::size_t>(t.width), "values size");
+    require(t.lines.size() == static_cast<std::size_t>(t.frames), "one kept line per frame");
+    for (const double v : t.values) require(std::isfinite(v), "values are finite");
+    const std::vector<std::uint8_t> none(static_cast<std::size_t>(t.width), 0);
+    std::string fresh;
+    for (std::int64_t f = 0; f < t.frames; ++f) {
+      const double* row = t.values.data() + f * t.width;
+      require(io::joint_csv_row(t.lines[static_cast<std::size_t>(f)], row, none, t.width) == t.lines[static_cast<std::size_t>(f)],
+              "a kept row writes back as itself");
+      (fresh += io::joint_csv_row({}, row, {}, t.width)) += '\n';
+    }
+    const io::JointCsvText back = io::parse_joint_csv(fresh, joints, "fresh.csv");
+    require(back.values == t.values, "formatted rows read back to the same values");
     return true;
   } catch (const io::Error&) {
     return false;

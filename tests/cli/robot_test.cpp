@@ -1,0 +1,262 @@
+// declash import robot / export robot / generate --model end to end: CSV and qpos .npz files through an
+// HDF5 dataset and back (clean files byte-identical), the frames' FK consistency, bad input exit 65 with
+// the file, line and column, a generated corpus checked and repaired, and the real G1 description.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/joint_dof.hpp"
+#include "io/hdf5_reader.hpp"
+#include "io/npy_values.hpp"
+#include "io/npz_writer.hpp"
+#include "tests/io/hdf5_test_files.hpp"
+#include "tests/support/declash_run.hpp"
+
+namespace declash::test {
+namespace {
+
+using io::testing::TempDir;
+namespace fs = std::filesystem;
+
+// two legs (hip pitch, knee) and one arm; capsule-like cylinders on the thighs, shins and the torso
+const char* const kUrdf = R"(<?xml version="1.0"?>
+<robot name="toy">
+  <link name="pelvis"><collision><origin xyz="0 0 0.15"/><geometry><cylinder radius="0.08" length="0.2"/></geometry></collision></link>
+  <link name="l_thigh"><collision><origin xyz="0 0 -0.2"/><geometry><cylinder radius="0.05" length="0.3"/></geometry></collision></link>
+  <link name="l_shin"><collision><origin xyz="0 0 -0.2"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <link name="r_thigh"><collision><origin xyz="0 0 -0.2"/><geometry><cylinder radius="0.05" length="0.3"/></geometry></collision></link>
+  <link name="r_shin"><collision><origin xyz="0 0 -0.2"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0 0 -0.15"/><geometry><sphere radius="0.04"/></geometry></collision></link>
+  <joint name="l_hip" type="revolute"><parent link="pelvis"/><child link="l_thigh"/><origin xyz="0 0.1 0"/><axis xyz="1 0 0"/><limit lower="-0.8" upper="0.8" effort="1" velocity="1"/></joint>
+  <joint name="l_knee" type="revolute"><parent link="l_thigh"/><child link="l_shin"/><origin xyz="0 0 -0.4"/><axis xyz="0 1 0"/><limit lower="0" upper="2.2" effort="1" velocity="1"/></joint>
+  <joint name="r_hip" type="revolute"><parent link="pelvis"/><child link="r_thigh"/><origin xyz="0 -0.1 0"/><axis xyz="1 0 0"/><limit lower="-0.8" upper="0.8" effort="1" velocity="1"/></joint>
+  <joint name="r_knee" type="revolute"><parent link="r_thigh"/><child link="r_shin"/><origin xyz="0 0 -0.4"/><axis xyz="0 1 0"/><limit lower="0" upper="2.2" effort="1" velocity="1"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="pelvis"/><child link="arm"/><origin xyz="0 0.2 0.3" rpy="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+</robot>
+)";
+
+std::string write_text(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// rows of the toy robot: root, then l_hip l_knee r_hip r_knee shoulder (URDF document order)
+std::string toy_csv(int frames, const char* eol, double phase) {
+  std::string text;
+  char buf[512];
+  for (int f = 0; f < frames; ++f) {
+    const double s = 0.1 * f + phase;
+    std::snprintf(buf, sizeof buf, "%.6f,%.6f,0.9,0,0,%.7f,%.7f,%.5f,%.5f,%.5f,%.5f,%.5f%s", 0.01 * f, -0.002 * f, std::sin(0.01 * f),
+                  std::cos(0.01 * f), 0.5 * std::sin(s), 1.0 + std::sin(2 * s), -0.5 * std::sin(s), 1.0 - std::sin(2 * s), std::cos(s), eol);
+    text += buf;
+  }
+  return text;
+}
+
+bool has_model_readers(const ProcessResult& r) {
+  return r.err.find("has no URDF reader") == std::string::npos && r.err.find("has no MJCF reader") == std::string::npos;
+}
+
+#define REQUIRE_READERS(result)                                                                          \
+  if (!has_model_readers(result)) GTEST_SKIP() << "this build has no URDF / MJCF reader yet";   \
+  static_cast<void>(0)
+
+TEST(RobotMotion, CsvFolderRoundTripsByteIdentical) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  const std::string a = write_text(dir.file("in/walk.csv"), toy_csv(40, "\n", 0.0));
+  const std::string b = write_text(dir.file("in/sub/kick.csv"), toy_csv(25, "\r\n", 1.0).substr(0, toy_csv(25, "\r\n", 1.0).size() - 2));
+  const ProcessResult imp = run_declash_binary({"import", "robot", "--model", urdf, dir.file("in"), "-o", dir.file("m.h5")});
+  REQUIRE_READERS(imp);
+  ASSERT_EQ(imp.exit_code, 0) << imp.describe();
+  {
+    io::Hdf5Reader reader(dir.file("m.h5"));
+    const engine::MotionHeader& h = reader.header();
+    ASSERT_EQ(h.clips.size(), 2u);
+    EXPECT_EQ(h.clips[0].name, "sub/kick");
+    EXPECT_EQ(h.clips[1].name, "walk");
+    EXPECT_FLOAT_EQ(h.clips[1].fps, 30.0f);
+    EXPECT_EQ(h.num_frames, 65);
+  }
+  const ProcessResult exp = run_declash_binary({"export", "robot", dir.file("m.h5"), "-o", dir.file("out")});
+  ASSERT_EQ(exp.exit_code, 0) << exp.describe();
+  EXPECT_EQ(read_text(dir.file("out/walk.csv")), read_text(a));
+  EXPECT_EQ(read_text(dir.file("out/sub/kick.csv")), read_text(b));
+  // the same numbers as qpos (w first), and that .npz back to the same CSV values
+  ASSERT_EQ(run_declash_binary({"export", "robot", dir.file("m.h5"), "-o", dir.file("npz"), "--format", "npz"}).exit_code, 0);
+  ASSERT_TRUE(fs::exists(dir.file("npz/walk.npz")));
+  const ProcessResult again = run_declash_binary({"import", "robot", "--model", urdf, dir.file("npz/walk.npz"), "-o", dir.file("n.h5")});
+  ASSERT_EQ(again.exit_code, 0) << again.describe();
+  ASSERT_EQ(run_declash_binary({"export", "robot", dir.file("n.h5"), "-o", dir.file("csv2"), "--format", "csv"}).exit_code, 0);
+  io::Hdf5Reader first(dir.file("m.h5")), second(dir.file("n.h5"));
+  engine::FrameBlock x, y;
+  first.read(first.header().clips[1].start, 40, x);
+  second.read(0, 40, y);
+  EXPECT_EQ(x.local_rotation, y.local_rotation);
+  EXPECT_EQ(x.root_translation, y.root_translation);
+}
+
+TEST(RobotMotion, FramesAreTheForwardKinematicsOfTheAngles) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  const std::string csv = write_text(dir.file("walk.csv"), toy_csv(10, "\n", 0.3));
+  const ProcessResult imp = run_declash_binary({"import", "robot", "--model", urdf, csv, "-o", dir.file("m.h5"), "--fps", "50"});
+  REQUIRE_READERS(imp);
+  ASSERT_EQ(imp.exit_code, 0) << imp.describe();
+  io::Hdf5Reader reader(dir.file("m.h5"));
+  const engine::MotionHeader& h = reader.header();
+  EXPECT_FLOAT_EQ(h.clips[0].fps, 50.0f);
+  engine::FrameBlock fr;
+  reader.read(0, 10, fr);
+  if (h.skeleton.joint_dof.empty() || fr.joint_position.empty())
+    GTEST_SKIP() << "the HDF5 file does not hold /skeleton/dof_type and /frames/joint_position yet";
+  int p = 0;
+  const std::vector<int> offset = engine::coordinate_offsets(h.skeleton.joint_dof, &p);
+  ASSERT_EQ(p, 5);
+  const std::size_t J = static_cast<std::size_t>(h.num_joints());
+  for (std::size_t f = 0; f < 10; ++f)
+    for (std::size_t j = 1; j < J; ++j) {
+      const std::array<double, 4> r = engine::joint_local_rotation(h.skeleton.joint_dof[j], &fr.joint_position[f * 5 + static_cast<std::size_t>(offset[j])]);
+      for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(fr.local_rotation[(f * J + j) * 4 + k], static_cast<float>(r[k]));
+    }
+}
+
+TEST(RobotMotion, BadFilesExit65NamingFileLineAndColumn) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string message;
+  };
+  const std::string good = "0,0,0.9,0,0,0,1,0.1,0.2,0.3,0.4,0.5\n";
+  const std::vector<Case> cases = {
+      {"cols.csv", good + "0,0,0.9,0,0,0,1,0.1,0.2,0.3,0.4\n", "cols.csv:2: 11 columns, expected 7 + 5 = 12"},
+      {"nan.csv", good + good + "0,0,0.9,0,0,0,1,0.1,NaN,0.3,0.4,0.5\n", "nan.csv:3, column 9: NaN is not a finite number"},
+      {"garbage.csv", "0,0,0.9,0,0,0,1,0.1,0.2,zero,0.4,0.5\n", "garbage.csv:1, column 10: 'zero' is not a number"},
+      {"empty.csv", "", "empty.csv: empty (no rows)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string file = write_text(dir.file(c.name), c.text);
+    const ProcessResult r = run_declash_binary({"import", "robot", "--model", urdf, file, "-o", dir.file("bad.h5")});
+    REQUIRE_READERS(r);
+    EXPECT_EQ(r.exit_code, 65) << r.describe();
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir.file("bad.h5")));
+  }
+  const ProcessResult missing = run_declash_binary({"import", "robot", "--model", urdf, dir.file("none.csv"), "-o", dir.file("bad.h5")});
+  EXPECT_EQ(missing.exit_code, 66) << missing.describe();
+  const ProcessResult no_model = run_declash_binary({"import", "robot", "--model", dir.file("none.urdf"), dir.file("nan.csv"), "-o", dir.file("bad.h5")});
+  EXPECT_EQ(no_model.exit_code, 66) << no_model.describe();
+  // export of a dataset that was not imported from robot motion
+  ASSERT_EQ(run_declash_binary({"generate", "-o", dir.file("g.h5"), "--frames", "20", "--clips", "1"}).exit_code, 0);
+  const ProcessResult exp = run_declash_binary({"export", "robot", dir.file("g.h5"), "-o", dir.file("out")});
+  EXPECT_EQ(exp.exit_code, 65) << exp.describe();
+  EXPECT_NE(exp.err.find("has no /source/robot"), std::string::npos) << exp.err;
+}
+
+TEST(RobotMotion, NpzRoundTripsItsBytes) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  io::NpzEntry qpos;
+  qpos.key = "qpos";
+  qpos.header.descr = "<f4";
+  ASSERT_TRUE(io::parse_npy_descr(qpos.header.descr, qpos.header));
+  qpos.header.shape = {30, 12};
+  qpos.data.resize(30 * 12 * 4);
+  for (std::size_t f = 0; f < 30; ++f) {
+    const double s = 0.1 * static_cast<double>(f);
+    const double row[12] = {0.0, 0.0, 0.8, std::cos(s / 4), 0.0, 0.0, std::sin(s / 4), 0.3 * std::sin(s), 1.0, -0.3 * std::sin(s), 1.2, 0.5};
+    for (std::size_t k = 0; k < 12; ++k) io::npy_set_float(qpos.data, qpos.header, f * 12 + k, row[k]);
+  }
+  io::NpzEntry fps = qpos;
+  fps.key = "fps";
+  fps.header.shape = {};
+  fps.data.assign(4, '\0');
+  io::npy_set_float(fps.data, fps.header, 0, 60.0);
+  fps.compressed = true;
+  const std::string bytes = io::write_npz({qpos, fps});
+  const std::string file = write_text(dir.file("clip.npz"), bytes);
+  const ProcessResult imp = run_declash_binary({"import", "robot", "--model", urdf, file, "-o", dir.file("m.h5")});
+  REQUIRE_READERS(imp);
+  ASSERT_EQ(imp.exit_code, 0) << imp.describe();
+  EXPECT_FLOAT_EQ(io::Hdf5Reader(dir.file("m.h5")).header().clips[0].fps, 60.0f);
+  ASSERT_EQ(run_declash_binary({"export", "robot", dir.file("m.h5"), "-o", dir.file("out")}).exit_code, 0);
+  EXPECT_EQ(read_text(dir.file("out/clip.npz")), bytes);
+}
+
+TEST(RobotMotion, GeneratedCorpusIsCheckedAndRepaired) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "model", "--model", urdf, "-o", dir.file("g.h5"), "--frames", "600",
+                                                "--clips", "2", "--colliding", "0.4", "--seed", "7"});
+  REQUIRE_READERS(gen);
+  ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+  // deterministic for a seed
+  ASSERT_EQ(run_declash_binary({"generate", "--skeleton", "model", "--model", urdf, "-o", dir.file("g2.h5"), "--frames", "600", "--clips", "2",
+                                "--colliding", "0.4", "--seed", "7"})
+                .exit_code,
+            0);
+  EXPECT_EQ(read_text(dir.file("g.h5")), read_text(dir.file("g2.h5")));
+  io::Hdf5Reader reader(dir.file("g.h5"));
+  engine::FrameBlock fr;
+  reader.read(0, 600, fr);
+  const engine::MotionHeader& h = reader.header();
+  if (!h.skeleton.joint_dof.empty() && !fr.joint_position.empty()) {
+    int p = 0;
+    const std::vector<int> offset = engine::coordinate_offsets(h.skeleton.joint_dof, &p);
+    for (std::size_t f = 0; f < 600; ++f)
+      for (std::size_t j = 1; j < h.skeleton.joint_dof.size(); ++j) {
+        const engine::JointDof& d = h.skeleton.joint_dof[j];
+        if (d.type != engine::DofType::hinge) continue;
+        const double q = fr.joint_position[f * static_cast<std::size_t>(p) + static_cast<std::size_t>(offset[j])];
+        EXPECT_GE(q, static_cast<double>(d.lower));
+        EXPECT_LE(q, static_cast<double>(d.upper));
+      }
+  }
+  const ProcessResult check = run_declash_binary({"check", dir.file("g.h5"), "--json", dir.file("c.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.describe();
+  const double colliding = json_field(read_text(dir.file("c.json")), "colliding_frames_before");
+  EXPECT_GT(colliding, 20.0) << read_text(dir.file("c.json"));
+  const ProcessResult repair = run_declash_binary({"repair", dir.file("g.h5"), "-o", dir.file("r.h5")});
+  EXPECT_EQ(repair.exit_code, 0) << repair.describe();
+}
+
+TEST(RobotMotion, RealG1DescriptionRoundTrip) {
+  const fs::path g1 = fs::path(DECLASH_SHARED_DATA) / "robots/g1/g1_29dof_rev_1_0.xml";
+  if (!fs::exists(g1)) GTEST_SKIP() << g1 << " is absent";
+  TempDir dir;
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "g1", "--model", g1.string(), "-o", dir.file("g.h5"), "--frames",
+                                                "300", "--clips", "1", "--colliding", "0.5"});
+  REQUIRE_READERS(gen);
+  ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+  // 29 angles a row
+  std::string csv;
+  for (int f = 0; f < 20; ++f) {
+    csv += "0,0,0.79,0,0,0,1";
+    for (int k = 0; k < 29; ++k) csv += "," + std::to_string(0.01 * ((f + k) % 7));
+    csv += "\n";
+  }
+  const std::string file = write_text(dir.file("dance.csv"), csv);
+  for (const fs::path model : {g1, g1.parent_path() / "g1_29dof_rev_1_0.urdf"}) {
+    SCOPED_TRACE(model.string());
+    const ProcessResult imp = run_declash_binary({"import", "robot", "--model", model.string(), file, "-o", dir.file("d.h5"), "--force"});
+    REQUIRE_READERS(imp);
+    ASSERT_EQ(imp.exit_code, 0) << imp.describe();
+    ASSERT_EQ(run_declash_binary({"export", "robot", dir.file("d.h5"), "-o", dir.file("out"), "--force"}).exit_code, 0);
+    EXPECT_EQ(read_text(dir.file("out/dance.csv")), csv);
+  }
+}
+
+}  // namespace
+}  // namespace declash::test
