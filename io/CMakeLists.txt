@@ -1,5 +1,6 @@
 # HDF5 and BVH readers and writers; implements the engine's frame source and sink.
-file(GLOB DECLASH_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB DECLASH_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/robot/*.cpp)  # io/robot: URDF and MJCF readers
 if(NOT DECLASH_IO_SOURCES)
   return()
 endif()
