@@ -24,6 +24,12 @@ void cull_pairs(const BatchModel& model, BatchState& state, const std::int32_t* 
 void energy(const BatchModel& model, BatchState& state, std::int64_t* pair_hits);
 void energy_gradient(const BatchModel& model, BatchState& state);
 
+// engine/joint_constraints_batch.cpp: joint-space repair (no-ops when every joint is a ball).
+// constrain_gradient keeps the part of each joint's gradient its joint can follow; project_joints puts
+// the lanes of mask back on their joints' hinge circles, within range, and fixed joints at their frames.
+void constrain_gradient(const BatchModel& model, BatchState& state);
+void project_joints(const BatchModel& model, BatchState& state, const std::int32_t* mask);
+
 // engine/repair_batch.cpp: the method's batch kernel, then the final energies
 void repair(const BatchModel& model, BatchState& state, Method method, std::int64_t* pair_hits);
 

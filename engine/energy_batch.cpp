@@ -299,6 +299,7 @@ void energy_gradient(const BatchModel& model, BatchState& state) {
                    state.force + j * 3 * n, state.moment + j * 3 * n, state.force + p * 3 * n,
                    state.moment + p * 3 * n, state.gradient + j * 4 * n, n);
   }
+  constrain_gradient(model, state);  // a robot's joints follow only their own degrees of freedom
 }
 
 }  // namespace declash::engine::DECLASH_KERNEL_NS

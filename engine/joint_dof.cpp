@@ -141,4 +141,52 @@ void joint_coordinates(const JointDof& dof, const float* local, const double* hi
   }
 }
 
+JointMotion joint_motion(const JointDof& dof) {
+  switch (dof.type) {
+    case DofType::ball:
+    case DofType::free: return kMotionFree;
+    case DofType::hinge: return kMotionHinge;
+    case DofType::slide:
+    case DofType::fixed: return kMotionNone;
+  }
+  return kMotionFree;
+}
+
+void hinge_constants(const JointDof& dof, float* out) {
+  for (int k = 0; k < kHingeFloats; ++k) out[k] = 0.0f;
+  const Quat frame = widen(dof.frame);
+  const std::array<double, 3> a = widen(dof.axis);
+  const Quat along = multiply(frame, {0.0, a[0], a[1], a[2]});
+  for (int k = 0; k < 4; ++k) {
+    out[kHingeF + k] = dof.frame[static_cast<std::size_t>(k)];
+    out[kHingeA + k] = static_cast<float>(along[static_cast<std::size_t>(k)]);
+  }
+  const double turn = 2.0 * 3.14159265358979323846;
+  const bool limited = std::isfinite(dof.lower) && std::isfinite(dof.upper) && double(dof.upper) - double(dof.lower) < turn;
+  if (!limited) return;
+  // in half-angles (the quaternion's own angle): centre m and half-width h of [lower, upper] / 2
+  const double lo = 0.5 * double(dof.lower), hi = 0.5 * double(dof.upper);
+  const double m = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+  out[kHingeCentre] = static_cast<float>(std::cos(m));
+  out[kHingeCentre + 1] = static_cast<float>(std::sin(m));
+  out[kHingeCosHalfWidth] = static_cast<float>(std::cos(h));
+  out[kHingeLower] = static_cast<float>(std::cos(lo));
+  out[kHingeLower + 1] = static_cast<float>(std::sin(lo));
+  out[kHingeUpper] = static_cast<float>(std::cos(hi));
+  out[kHingeUpper + 1] = static_cast<float>(std::sin(hi));
+  out[kHingeLimited] = 1.0f;
+}
+
+void refresh_coordinates(const std::vector<JointDof>& dofs, const std::vector<int>& offsets, const float* local_rotation,
+                         double* coords) {
+  for (std::size_t j = 1; j < dofs.size(); ++j) {
+    if (coordinate_count(dofs[j].type) == 0) continue;
+    double* c = coords + offsets[j];
+    double hint[4] = {c[0], 0.0, 0.0, 0.0};
+    if (dofs[j].type == DofType::ball)
+      for (int k = 1; k < 4; ++k) hint[k] = c[k];
+    joint_coordinates(dofs[j], local_rotation + 4 * j, hint, c);
+  }
+}
+
 }  // namespace declash::engine

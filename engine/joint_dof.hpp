@@ -60,4 +60,22 @@ std::array<double, 4> joint_local_rotation(const JointDof& dof, const double* co
 // joints keep *hint (0 without one).
 void joint_coordinates(const JointDof& dof, const float* local, const double* hint, double* coords);
 
+// How the repair kernels treat a joint: its quaternion moves freely (ball; the root, which no kernel
+// writes), along its hinge's circle, or not at all (fixed, slide).
+enum JointMotion : std::int32_t { kMotionFree = 0, kMotionHinge = 1, kMotionNone = 2 };
+JointMotion joint_motion(const JointDof& dof);
+
+// The constants the kernels project a hinge with, as floats: F (w, x, y, z), A = F * (0, axis), the
+// range's centre half-angle (cos, sin), the cosine of its half-width in half-angles, the lower and
+// upper bounds' half-angles (cos, sin each), and 1 when the range is narrower than a full turn (else 0).
+inline constexpr int kHingeFloats = 16;
+enum HingeField : int { kHingeF = 0, kHingeA = 4, kHingeCentre = 8, kHingeCosHalfWidth = 10, kHingeLower = 11,
+                        kHingeUpper = 13, kHingeLimited = 15 };
+void hinge_constants(const JointDof& dof, float* out);
+
+// Rewrites a frame's coordinates (as coordinate_offsets lays them out) from its local rotations ([J][4]
+// w, x, y, z), each taken nearest its old value: after a repair moved the frame.
+void refresh_coordinates(const std::vector<JointDof>& dofs, const std::vector<int>& offsets, const float* local_rotation,
+                         double* coords);
+
 }  // namespace declash::engine

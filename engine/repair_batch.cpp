@@ -14,6 +14,8 @@ void repair(const BatchModel& model, BatchState& state, Method method, std::int6
       repair_separate(model, state);
       break;
   }
+  // every written joint on its own degrees of freedom, within range (no-op without joint frames)
+  project_joints(model, state, state.valid);
   // final energies of the frames as they will be written, over every valid lane
   forward_kinematics(model, state);
   cull_pairs(model, state, state.valid, false);

@@ -311,6 +311,65 @@ void read_root_attributes(const Validator& v, Hdf5Reader::Impl& impl) {
   impl.quat_order = *parsed;
 }
 
+// The skeleton's optional robot datasets (README, "Robots"): joint frames and degrees of freedom, bone
+// names, collider flags and the explicit pair list. Absent ones leave the spec as a ball-jointed body.
+void read_robot_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine::StreamHash& stored) {
+  const auto joints = static_cast<std::int64_t>(spec.joint_parent.size());
+  std::vector<std::int64_t> dims;
+  auto validate = [&](const std::string& name) {
+    if (std::string problem = engine::validate_skeleton(spec); !problem.empty()) v.reject(name, problem);
+    v.add_stored(name, stored);
+  };
+  if (v.exists("/skeleton/dof_type")) {
+    const std::vector<std::string> types = v.strings("/skeleton/dof_type", {{joints, "J"}}, dims);
+    spec.joint_dof.resize(types.size());
+    for (std::size_t j = 0; j < types.size(); ++j) {
+      const std::optional<engine::DofType> type = engine::parse_dof_type(types[j]);
+      if (!type)
+        v.reject("/skeleton/dof_type", "joint " + std::to_string(j) + " (" + spec.joint_name[j] + "): unknown joint type \"" +
+                                           types[j] + "\" (expected ball, hinge, slide, fixed or free)");
+      spec.joint_dof[j].type = *type;
+    }
+    const std::vector<float> axis = v.floats("/skeleton/dof_axis", {{joints, "J"}, {3, "3"}}, dims);
+    const std::vector<float> range = v.floats("/skeleton/dof_range", {{joints, "J"}, {2, "2"}}, dims);
+    const std::vector<float> frame = v.floats("/skeleton/joint_frame", {{joints, "J"}, {4, "4"}}, dims);
+    for (std::size_t j = 0; j < spec.joint_dof.size(); ++j) {
+      engine::JointDof& d = spec.joint_dof[j];
+      for (std::size_t c = 0; c < 3; ++c) d.axis[c] = axis[3 * j + c];
+      d.lower = range[2 * j];
+      d.upper = range[2 * j + 1];
+      for (std::size_t c = 0; c < 4; ++c) d.frame[c] = frame[4 * j + c];
+    }
+    for (const char* name : {"/skeleton/dof_type", "/skeleton/dof_axis", "/skeleton/dof_range", "/skeleton/joint_frame"})
+      validate(name);
+  }
+  if (v.exists("/skeleton/bone_name")) {
+    spec.bone_name = v.strings("/skeleton/bone_name", {{joints, "J"}}, dims);
+    validate("/skeleton/bone_name");
+  }
+  auto flags = [&](const char* name, std::vector<std::uint8_t>& out) {
+    if (!v.exists(name)) return;
+    const std::vector<std::int64_t> values = v.integers(name, {{joints, "J"}}, dims);
+    out.resize(values.size());
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      if (values[j] != 0 && values[j] != 1)
+        v.reject(name, "joint " + std::to_string(j) + " (" + spec.joint_name[j] + "): expected 0 or 1, got " +
+                           std::to_string(values[j]));
+      out[j] = static_cast<std::uint8_t>(values[j]);
+    }
+    validate(name);
+  };
+  flags("/skeleton/sphere_collides", spec.joint_collides);
+  flags("/skeleton/capsule_collides", spec.bone_collides);
+  if (v.exists("/skeleton/collision_pair_a")) {
+    const std::vector<std::string> a = v.strings("/skeleton/collision_pair_a", {{-1, "P", kMaxJoints * kMaxJoints, "pairs"}}, dims);
+    const std::vector<std::string> b = v.strings("/skeleton/collision_pair_b", {{dims[0], "P"}}, dims);
+    for (std::size_t k = 0; k < a.size(); ++k) spec.listed_pairs.push_back({a[k], b[k], "model"});
+    v.add_stored("/skeleton/collision_pair_a", stored);
+    v.add_stored("/skeleton/collision_pair_b", stored);
+  }
+}
+
 // stored: the input checksum's hash of the skeleton datasets as stored (Validator::add_stored)
 void read_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine::StreamHash& stored) {
   std::vector<std::int64_t> dims;
@@ -349,6 +408,7 @@ void read_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine::Strea
       v.reject("/skeleton/capsule_radius", problem);
     refuse_absurd_lengths(v, "/skeleton/capsule_radius", spec.bone_radius, 1, spec.joint_name);
   }
+  read_robot_skeleton(v, spec, stored);
 }
 
 void read_clips(const Validator& v, engine::MotionHeader& header, engine::StreamHash& stored_skeleton) {
@@ -500,6 +560,15 @@ Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(s
   (void)read_layout(v, impl.translation.get(), "/frames/root_translation");
   reopen_for_streaming(impl.file.get(), "/frames/local_rotation", path, impl.rotation);
   reopen_for_streaming(impl.file.get(), "/frames/root_translation", path, impl.translation);
+  if (v.exists("/frames/joint_position")) {
+    if (header.skeleton.joint_dof.empty())
+      v.reject("/frames/joint_position", "joint coordinates need joint types (/skeleton/dof_type), and the skeleton has none");
+    const int coordinates = header.num_coordinates();
+    impl.coordinates = v.open("/frames/joint_position", ValueClass::floating, {{header.num_frames, "N"}, {coordinates, "P"}},
+                              dims, H5P_DEFAULT);
+    reopen_for_streaming(impl.file.get(), "/frames/joint_position", path, impl.coordinates);
+    impl.num_coordinates = coordinates;
+  }
   if (direct_rotations)
     impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
 
@@ -606,10 +675,21 @@ void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::Fram
   const ParsingInput parsing(impl.path, false);
   const int joints = impl.header.num_joints();
   out.begin = begin;
-  out.resize(count, joints);
+  out.resize(count, joints, impl.num_coordinates);
   if (count == 0) return;
   const auto frames = static_cast<std::size_t>(count);
   out.stored_hash.resize(frames);
+
+  if (impl.num_coordinates > 0) {
+    const auto width = static_cast<std::size_t>(impl.num_coordinates);
+    read_frame_rows(impl.coordinates.get(), H5T_NATIVE_DOUBLE, begin, count, width, 1, 2, out.joint_position.data(),
+                    ErrorKind::bad_data, impl.path + ":/frames/joint_position");
+    for (std::size_t i = 0; i < out.joint_position.size(); ++i)
+      if (!std::isfinite(out.joint_position[i]))
+        throw Error(ErrorKind::bad_data, impl.path + ":/frames/joint_position: frame " +
+                                             std::to_string(begin + static_cast<std::int64_t>(i / width)) + ", coordinate " +
+                                             std::to_string(i % width) + " is not finite");
+  }
 
   // root translations in their stored precision: hashed per frame, then float32 for the engine
   const std::string translation_context = impl.path + ":/frames/root_translation";

@@ -18,6 +18,8 @@ struct Hdf5Reader::Impl {
   h5::Handle file;              // opened read-only
   h5::Handle rotation;          // /frames/local_rotation [N,J,4], float32 or float64
   h5::Handle translation;       // /frames/root_translation [N,3]
+  h5::Handle coordinates;       // /frames/joint_position [N,P] (a robot's joint coordinates), or none
+  int num_coordinates = 0;      // P when coordinates is open, else 0
   QuatOrder quat_order = QuatOrder::xyzw;
   FrameLayout layout;
   engine::MotionHeader header;

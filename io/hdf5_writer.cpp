@@ -81,6 +81,9 @@ struct Hdf5Writer::Impl {
   Handle dcpl;  // small datasets: contiguous, no time stamps
   Handle rotation;
   Handle translation;
+  Handle coordinates;  // /frames/joint_position, when the skeleton has joint coordinates
+  int num_coordinates = 0;
+  std::vector<double> coordinate_buffer;  // a block's coordinates derived from its rotations
   // a derived file's float64 input datasets, reread for the values a run leaves as they were
   Handle stored_rotation;
   Handle stored_translation;
@@ -109,6 +112,7 @@ struct Hdf5Writer::Impl {
                    std::initializer_list<hsize_t> dims, const void* data, const std::string& object);
   void write_scalar(hid_t object, const char* name, hid_t file_type, hid_t memory_type, const void* value,
                     const std::string& context);
+  void write_robot_skeleton(hid_t group, const engine::SkeletonSpec& skel);
   void write_new_layout();
   void write_derived_layout();
   void create_stat_columns();
@@ -216,6 +220,7 @@ void Hdf5Writer::Impl::write_new_layout() {
     if (!skel.bone_radius.empty())
       write_array(group.get(), "capsule_radius", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints}, skel.bone_radius.data(),
                   "/skeleton/capsule_radius");
+    write_robot_skeleton(group.get(), skel);
   }
   {
     const std::size_t clips = header.clips.size();
@@ -248,6 +253,55 @@ void Hdf5Writer::Impl::write_new_layout() {
     rotation = create_frames_dataset(group.get(), "local_rotation", 3, rotation_dims, frame_dcpl(3, rotation_chunk).get());
     translation = create_frames_dataset(group.get(), "root_translation", 2, translation_dims,
                                         frame_dcpl(2, translation_chunk).get());
+    num_coordinates = header.skeleton.joint_dof.empty() ? 0 : header.num_coordinates();
+    if (num_coordinates > 0) {
+      const auto width = static_cast<hsize_t>(num_coordinates);
+      const hsize_t dims[2] = {frames, width}, chunk_dims[2] = {chunk, width}, max_dims[2] = {H5S_UNLIMITED, width};
+      const Handle space = h5::check_handle(H5Screate_simple(2, dims, max_dims), kWrite, path, "cannot create a dataspace");
+      coordinates = h5::check_handle(H5Dcreate2(group.get(), "joint_position", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                                frame_dcpl(2, chunk_dims).get(), frame_dapl().get()),
+                                     kWrite, where("/frames/joint_position"), "cannot create the dataset");
+    }
+  }
+}
+
+// joint frames, degrees of freedom, bone names, collider flags and the pair list, where the skeleton has them
+void Hdf5Writer::Impl::write_robot_skeleton(hid_t group, const engine::SkeletonSpec& skel) {
+  const auto joints = static_cast<hsize_t>(skel.joint_parent.size());
+  if (!skel.joint_dof.empty()) {
+    std::vector<std::string> types;
+    std::vector<float> axis, range, frame;
+    for (const engine::JointDof& d : skel.joint_dof) {
+      types.emplace_back(engine::dof_type_name(d.type));
+      axis.insert(axis.end(), d.axis.begin(), d.axis.end());
+      range.push_back(d.lower);
+      range.push_back(d.upper);
+      frame.insert(frame.end(), d.frame.begin(), d.frame.end());
+    }
+    h5::write_string_dataset(group, "dof_type", types, dcpl.get(), kWrite, where("/skeleton/dof_type"));
+    write_array(group, "dof_axis", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints, 3}, axis.data(), "/skeleton/dof_axis");
+    write_array(group, "dof_range", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints, 2}, range.data(), "/skeleton/dof_range");
+    write_array(group, "joint_frame", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {joints, 4}, frame.data(), "/skeleton/joint_frame");
+  }
+  if (!skel.bone_name.empty())
+    h5::write_string_dataset(group, "bone_name", skel.bone_name, dcpl.get(), kWrite, where("/skeleton/bone_name"));
+  // the flags only where some shape is no collider: a run's --shapes choice stays a run's
+  auto flags = [&](const char* name, const std::vector<std::uint8_t>& values) {
+    if (std::find(values.begin(), values.end(), std::uint8_t{0}) == values.end()) return;
+    write_array(group, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, {joints}, values.data(), std::string("/skeleton/") + name);
+  };
+  if (!skel.joint_dof.empty()) {
+    flags("sphere_collides", skel.joint_collides);
+    flags("capsule_collides", skel.bone_collides);
+  }
+  if (!skel.listed_pairs.empty()) {
+    std::vector<std::string> a, b;
+    for (const engine::PairPattern& p : skel.listed_pairs) {
+      a.push_back(p.a);
+      b.push_back(p.b);
+    }
+    h5::write_string_dataset(group, "collision_pair_a", a, dcpl.get(), kWrite, where("/skeleton/collision_pair_a"));
+    h5::write_string_dataset(group, "collision_pair_b", b, dcpl.get(), kWrite, where("/skeleton/collision_pair_b"));
   }
 }
 
@@ -299,9 +353,15 @@ void Hdf5Writer::Impl::write_derived_layout() {
   };
   rotation = recreate(input->rotation.get(), "local_rotation", stored_rotation);
   translation = recreate(input->translation.get(), "root_translation", stored_translation);
+  // a robot's joint coordinates follow the frames (the pipeline rewrites those of the frames it moved)
+  if (input->num_coordinates > 0) {
+    Handle unused;
+    coordinates = recreate(input->coordinates.get(), "joint_position", unused);
+    num_coordinates = input->num_coordinates;
+  }
   // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
-    if (name != "local_rotation" && name != "root_translation")
+    if (name != "local_rotation" && name != "root_translation" && !(name == "joint_position" && num_coordinates > 0))
       h5::copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
 }
 
@@ -492,6 +552,7 @@ void Hdf5Writer::Impl::close_all() {
   for (Handle& column : stat_columns) column.reset();
   rotation.reset();
   translation.reset();
+  coordinates.reset();
   stored_rotation.reset();
   stored_translation.reset();
   dcpl.reset();
@@ -597,6 +658,22 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
                           static_cast<hsize_t>(joints), 4, 3, rotation, "/frames/local_rotation");
     impl.write_frame_rows(impl.translation.get(), impl.stored_translation.get(), block.begin, count, 3, 1, 2,
                           block.root_translation.data(), "/frames/root_translation");
+    if (impl.num_coordinates > 0) {
+      const auto width = static_cast<std::size_t>(impl.num_coordinates);
+      const double* values = block.joint_position.data();
+      if (block.joint_position.size() != width * static_cast<std::size_t>(count)) {
+        // a source without coordinates (frames made from rotations alone): derive them from the rotations
+        const std::vector<int> offsets = engine::coordinate_offsets(impl.header.skeleton.joint_dof);
+        impl.coordinate_buffer.assign(width * static_cast<std::size_t>(count), 0.0);
+        for (std::size_t f = 0; f < static_cast<std::size_t>(count); ++f)
+          engine::refresh_coordinates(impl.header.skeleton.joint_dof, offsets,
+                                      block.local_rotation.data() + f * static_cast<std::size_t>(joints) * 4,
+                                      impl.coordinate_buffer.data() + f * width);
+        values = impl.coordinate_buffer.data();
+      }
+      impl.write_rows(impl.coordinates.get(), H5T_NATIVE_DOUBLE, block.begin, count, width, 1, 2, values,
+                      "/frames/joint_position");
+    }
   }
 
   if (impl.writes_stats()) {

@@ -63,6 +63,7 @@ void repair_seed(const BatchModel& model, BatchState& state) {
       const std::size_t column = static_cast<std::size_t>(j) * 4 * n;
       step_joint(state.local_q + column, state.gradient + column, state.active, model.step_size, n);
     }
+    project_joints(model, state, state.active);
     count_step(state.active, state.steps, n);
   }
 }

@@ -261,6 +261,7 @@ void repair_separate(const BatchModel& model, BatchState& state) {
   }
   // start from unit quaternions and remember them: the pull back aims there
   for (std::size_t j = 1; j < joints; ++j) normalize_joint(state.local_q + j * 4 * n, state.valid, n);
+  project_joints(model, state, state.valid);
   std::memcpy(state.origin_q, state.local_q, joints * 4 * n * sizeof(float));
 
   std::memcpy(state.accepted_q, state.local_q, joints * 4 * n * sizeof(float));
@@ -296,6 +297,7 @@ void repair_separate(const BatchModel& model, BatchState& state) {
     for (std::size_t j = 1; j < joints; ++j)
       separate_step_joint(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd,
                           moves, n);
+    project_joints(model, state, moves);
     count_step(moves, state.steps, n);
   }
   if (model.relax_steps > 0) relax_towards_origin(model, state);

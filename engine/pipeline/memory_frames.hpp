@@ -23,11 +23,15 @@ class MemorySource final : public FrameSource {
   void read(std::int64_t begin, std::int64_t count, FrameBlock& out) override {
     const int joints = data_.header.num_joints();
     out.begin = begin;
-    out.resize(count, joints);
+    // coordinates only when the data holds them (a skeleton with joint frames may come without)
+    const int coordinates = data_.frames.joint_position.empty() ? 0 : data_.header.num_coordinates();
+    out.resize(count, joints, coordinates);
     const std::size_t rot = static_cast<std::size_t>(joints) * 4;
     std::copy_n(data_.frames.local_rotation.begin() + static_cast<std::ptrdiff_t>(begin * rot),
                 static_cast<std::ptrdiff_t>(count * rot), out.local_rotation.begin());
     std::copy_n(data_.frames.root_translation.begin() + begin * 3, count * 3, out.root_translation.begin());
+    std::copy_n(data_.frames.joint_position.begin() + begin * coordinates, count * coordinates,
+                out.joint_position.begin());
   }
 
  private:

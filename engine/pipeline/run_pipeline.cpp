@@ -113,6 +113,7 @@ class ShardRunner {
       const BroadphaseCounters end = engine.broadphase_counters();
       slot.broadphase = {end.tested - start.tested, end.culled - start.culled};
     }
+    if (options_.repair) refresh_moved_coordinates(slot);
     if (slot.frames.begin != slot.begin || slot.frames.count != slot.count) cut_core(slot);
   }
 
@@ -153,12 +154,31 @@ class ShardRunner {
     if (has_core) engine.check(skel, core_rotations(), scratch, slot.hits_after);
   }
 
+  // the joint coordinates of every frame the repair moved, from the pose it wrote (nearest the old ones)
+  void refresh_moved_coordinates(ShardSlot& slot) const {
+    if (slot.frames.joint_position.empty()) return;
+    const std::size_t per_frame = static_cast<std::size_t>(header_.num_joints()) * 4;
+    const std::size_t coordinates = slot.frames.joint_position.size() / static_cast<std::size_t>(slot.frames.count);
+    for (std::size_t f = 0; f < slot.stats.size(); ++f) {
+      const FrameStatus status = slot.stats[f].status;
+      const bool moved = status == FrameStatus::repaired || status == FrameStatus::reduced ||
+                         status == FrameStatus::smoothed || slot.stats[f].rotation_change > 0.0f;
+      if (!moved) continue;
+      refresh_coordinates(header_.skeleton.joint_dof, coordinate_offsets_, slot.frames.local_rotation.data() + f * per_frame,
+                          slot.frames.joint_position.data() + f * coordinates);
+    }
+  }
+
   void cut_core(ShardSlot& slot) const {
     const int joints = header_.num_joints();
     const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
     const std::size_t skip = static_cast<std::size_t>(slot.begin - slot.frames.begin);
     slot.core.begin = slot.begin;
-    slot.core.resize(slot.count, joints);
+    const std::size_t coordinates = slot.frames.joint_position.size() / static_cast<std::size_t>(slot.frames.count);
+    slot.core.resize(slot.count, joints, static_cast<int>(coordinates));
+    std::copy_n(slot.frames.joint_position.begin() + static_cast<std::ptrdiff_t>(skip * coordinates),
+                static_cast<std::ptrdiff_t>(static_cast<std::size_t>(slot.count) * coordinates),
+                slot.core.joint_position.begin());
     std::copy_n(slot.frames.local_rotation.begin() + static_cast<std::ptrdiff_t>(skip * per_frame),
                 static_cast<std::ptrdiff_t>(static_cast<std::size_t>(slot.count) * per_frame),
                 slot.core.local_rotation.begin());
@@ -173,6 +193,7 @@ class ShardRunner {
   const PipelineOptions& options_;
   ClipSegments segments_;
   std::vector<Skeleton> skeletons_;
+  std::vector<int> coordinate_offsets_ = coordinate_offsets(header_.skeleton.joint_dof);
   Skeleton base_;
   int context_;
   std::vector<std::unique_ptr<BatchEngine>> engines_;

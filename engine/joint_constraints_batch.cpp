@@ -1,0 +1,115 @@
+// Joint-space repair in the batch kernels (engine/joint_dof.hpp): a hinge's quaternions lie on the great
+// circle q = c F + s A of R^4 (F the joint's frame, A = F * (0, axis), orthonormal), so
+//   - its gradient is the tangent gradient's component along the circle's tangent t = -s F + c A
+//     (dE/dangle = (g . t) / 2: the axis dotted into the joint's torque), and
+//   - a pose is put back on the circle and into the range by (c, s) = (F . q, A . q), normalised, moved to
+//     the nearer bound of the range's arc when it lies outside.
+// Fixed and slide joints never move: zero gradient, and the frame F itself. No trigonometry: the range's
+// bounds are precomputed (hinge_constants), so every lane gets the same bits on every machine.
+//
+// Vectorisation (GCC 12, -O3): both are lane loops of plain arithmetic and selects per joint; the joint's
+// kind is a branch outside the lane loop.
+
+#include <cstring>
+
+#include "engine/batch_kernels.hpp"
+#include "engine/joint_dof.hpp"
+
+namespace declash::engine::DECLASH_KERNEL_NS {
+namespace {
+
+void hinge_gradient(float* __restrict g, const float* __restrict q, const float* h, std::size_t n) {
+  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
+  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  #pragma GCC ivdep
+  for (std::size_t l = 0; l < n; ++l) {
+    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
+    const float c = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
+    const float s = a0 * q0 + a1 * q1 + a2 * q2 + a3 * q3;
+    const float norm2 = c * c + s * s;
+    const float inv = norm2 > 0.0f ? 1.0f / lane_sqrt(norm2) : 0.0f;
+    const float t0 = (c * a0 - s * f0) * inv, t1 = (c * a1 - s * f1) * inv;
+    const float t2 = (c * a2 - s * f2) * inv, t3 = (c * a3 - s * f3) * inv;
+    const float along = g[l] * t0 + g[n + l] * t1 + g[2 * n + l] * t2 + g[3 * n + l] * t3;
+    g[l] = along * t0;
+    g[n + l] = along * t1;
+    g[2 * n + l] = along * t2;
+    g[3 * n + l] = along * t3;
+  }
+}
+
+void hinge_project(float* __restrict q, const float* h, const std::int32_t* __restrict mask, std::size_t n) {
+  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
+  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  const float cm = h[kHingeCentre], sm = h[kHingeCentre + 1], cos_half_width = h[kHingeCosHalfWidth];
+  const float cl = h[kHingeLower], sl = h[kHingeLower + 1], cu = h[kHingeUpper], su = h[kHingeUpper + 1];
+  const bool limited = h[kHingeLimited] != 0.0f;
+  #pragma GCC ivdep
+  for (std::size_t l = 0; l < n; ++l) {
+    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
+    float c = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
+    float s = a0 * q0 + a1 * q1 + a2 * q2 + a3 * q3;
+    const float norm2 = c * c + s * s;
+    // a pose a half turn off the circle has no nearest point on it: take the frame itself
+    const bool degenerate = !(norm2 > 0.0f);
+    const float inv = degenerate ? 0.0f : 1.0f / lane_sqrt(norm2);
+    c = degenerate ? 1.0f : c * inv;
+    s = degenerate ? 0.0f : s * inv;
+    if (limited) {
+      // q and -q are one rotation: compare the range with whichever sign lies nearer its centre
+      const float along_centre = c * cm + s * sm;
+      const float sign = along_centre < 0.0f ? -1.0f : 1.0f;
+      const float cc = sign * c, ss = sign * s;
+      const bool outside = sign * along_centre < cos_half_width;
+      const bool above = (ss * cm - cc * sm) > 0.0f;  // past the centre towards the upper bound
+      const float bc = above ? cu : cl, bs = above ? su : sl;
+      c = outside ? sign * bc : c;
+      s = outside ? sign * bs : s;
+    }
+    const std::int32_t on = mask[l];
+    q[l] = lane_select(on, c * f0 + s * a0, q0);
+    q[n + l] = lane_select(on, c * f1 + s * a1, q1);
+    q[2 * n + l] = lane_select(on, c * f2 + s * a2, q2);
+    q[3 * n + l] = lane_select(on, c * f3 + s * a3, q3);
+  }
+}
+
+void fixed_project(float* __restrict q, const float* h, const std::int32_t* __restrict mask, std::size_t n) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    const float f = h[kHingeF + k];
+    for (std::size_t l = 0; l < n; ++l) q[k * n + l] = lane_select(mask[l], f, q[k * n + l]);
+  }
+}
+
+}  // namespace
+
+void constrain_gradient(const BatchModel& model, BatchState& state) {
+  if (model.joint_motion == nullptr) return;
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  for (int j = 1; j < model.num_joints; ++j) {
+    float* g = state.gradient + static_cast<std::size_t>(j) * 4 * n;
+    switch (model.joint_motion[j]) {
+      case kMotionHinge:
+        hinge_gradient(g, state.local_q + static_cast<std::size_t>(j) * 4 * n, model.hinge + j * kHingeFloats, n);
+        break;
+      case kMotionNone: std::memset(g, 0, 4 * n * sizeof(float)); break;
+      default: break;
+    }
+  }
+}
+
+void project_joints(const BatchModel& model, BatchState& state, const std::int32_t* mask) {
+  if (model.joint_motion == nullptr) return;
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  for (int j = 1; j < model.num_joints; ++j) {
+    float* q = state.local_q + static_cast<std::size_t>(j) * 4 * n;
+    const float* h = model.hinge + j * kHingeFloats;
+    switch (model.joint_motion[j]) {
+      case kMotionHinge: hinge_project(q, h, mask, n); break;
+      case kMotionNone: fixed_project(q, h, mask, n); break;
+      default: break;
+    }
+  }
+}
+
+}  // namespace declash::engine::DECLASH_KERNEL_NS
