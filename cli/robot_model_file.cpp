@@ -7,12 +7,9 @@
 
 #include "io/error.hpp"
 
-// the readers come from their own branch; until they are in, --model is refused with a message
-#if __has_include("io/robot/urdf_reader.hpp")
 #include "io/robot/urdf_reader.hpp"
-#define DECLASH_HAVE_URDF 1
-#endif
-#if __has_include("io/robot/mjcf_reader.hpp")
+// the MJCF reader's implementation comes from its own branch; until it is in, an MJCF --model is refused
+#if __has_include("io/robot/mjcf_reader.cpp")
 #include "io/robot/mjcf_reader.hpp"
 #define DECLASH_HAVE_MJCF 1
 #endif
@@ -26,7 +23,7 @@ io::RobotModel load_robot_model(const std::string& file) {
   std::string ext = std::filesystem::path(file).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   bool urdf = ext == ".urdf";
-  if (ext != ".urdf" && ext != ".xml" && ext != ".mjcf") {
+  if (ext != ".urdf" && ext != ".mjcf") {
     // by the root element: <robot> is URDF, <mujoco> MJCF
     std::ifstream in(file);
     std::string head(4096, '\0');
@@ -34,16 +31,11 @@ io::RobotModel load_robot_model(const std::string& file) {
     head.resize(static_cast<std::size_t>(in.gcount()));
     urdf = head.find("<robot") != std::string::npos && head.find("<mujoco") == std::string::npos;
   }
-  if (urdf) {
-#ifdef DECLASH_HAVE_URDF
-    return io::read_urdf(file);
-#endif
-  } else {
+  if (urdf) return io::read_urdf(file);
 #ifdef DECLASH_HAVE_MJCF
-    return io::read_mjcf(file);
+  return io::read_mjcf(file);
 #endif
-  }
-  throw io::Error(io::ErrorKind::bad_data, file + ": this build has no " + (urdf ? "URDF" : "MJCF") + " reader");
+  throw io::Error(io::ErrorKind::bad_data, file + ": this build has no " + std::string("MJCF reader"));
 }
 
 }  // namespace declash::cli

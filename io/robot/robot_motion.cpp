@@ -52,6 +52,8 @@ JointColumns columns_of(const engine::MotionHeader& header, const RobotSourceSet
 std::vector<double> source_values(const RobotSourceSet& source, const std::vector<NpzEntry>* npz_arrays, std::size_t clip,
                                   const engine::ClipInfo& info, int width, const std::string& where) {
   if (source.layout[clip] == "csv") {
+    if (clip >= source.first_line.size() || source.first_line[clip] + info.length > static_cast<std::int64_t>(source.frame_line.size()))
+      throw Error(ErrorKind::bad_data, where + ": /source/robot/frame_text has no rows for clip " + info.name);
     std::string text;
     for (std::int64_t f = 0; f < info.length; ++f) (text += source.frame_line[static_cast<std::size_t>(source.first_line[clip] + f)]) += '\n';
     return parse_joint_csv(text, width - 7, where + ":/source/robot/frame_text (clip " + info.name + ")").values;
@@ -151,9 +153,7 @@ RobotImport import_robot_motion(const RobotModel& model, const std::vector<Robot
   header.skeleton = model.skeleton;
   out.source.model = model.file.string();
   out.source.model_name = model.name;
-  const bool csv_only = std::all_of(files.begin(), files.end(), [](const RobotMotionFile& f) { return f.format == RobotMotionFormat::csv; });
   const bool any_csv = std::any_of(files.begin(), files.end(), [](const RobotMotionFile& f) { return f.format == RobotMotionFormat::csv; });
-  (void)csv_only;
   const JointColumns columns = joint_columns(model, any_csv);
   out.source.column_coordinate = columns.coordinate;
   const int width = columns.width();
@@ -164,6 +164,7 @@ RobotImport import_robot_motion(const RobotModel& model, const std::vector<Robot
     engine::ClipInfo clip;
     clip.name = file.clip_name;
     clip.start = header.num_frames;
+    out.source.first_line.push_back(static_cast<std::int64_t>(out.source.frame_line.size()));
     if (file.format == RobotMotionFormat::csv) {
       JointCsvText text = read_joint_csv(file.file, width - 7);
       values = std::move(text.values);

@@ -12,6 +12,8 @@
 #include "io/hdf5_reader.hpp"
 #include "io/npy_values.hpp"
 #include "io/npz_writer.hpp"
+#include "io/robot/joint_csv.hpp"
+#include "io/robot/urdf_reader.hpp"
 #include "tests/io/hdf5_test_files.hpp"
 #include "tests/support/declash_run.hpp"
 
@@ -232,15 +234,90 @@ TEST(RobotMotion, GeneratedCorpusIsCheckedAndRepaired) {
   EXPECT_EQ(repair.exit_code, 0) << repair.describe();
 }
 
-TEST(RobotMotion, RealG1DescriptionRoundTrip) {
-  const fs::path g1 = fs::path(DECLASH_SHARED_DATA) / "robots/g1/g1_29dof_rev_1_0.xml";
-  if (!fs::exists(g1)) GTEST_SKIP() << g1 << " is absent";
+TEST(RobotMotion, RepairedCsvDiffersOnlyInRepairedFrames) {
   TempDir dir;
-  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "g1", "--model", g1.string(), "-o", dir.file("g.h5"), "--frames",
-                                                "300", "--clips", "1", "--colliding", "0.5"});
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "model", "--model", urdf, "-o", dir.file("g.h5"), "--frames", "300",
+                                                "--clips", "1", "--colliding", "0.5", "--seed", "3"});
   REQUIRE_READERS(gen);
   ASSERT_EQ(gen.exit_code, 0) << gen.describe();
-  // 29 angles a row
+  // the generated angles as a CSV in the description's joint order
+  const io::RobotModel model = io::read_urdf(urdf);
+  io::Hdf5Reader g(dir.file("g.h5"));
+  engine::FrameBlock fr;
+  g.read(0, 300, fr);
+  const int p = g.header().num_coordinates();
+  ASSERT_EQ(fr.joint_position.size(), static_cast<std::size_t>(300 * p));
+  const std::vector<int> offset = engine::coordinate_offsets(model.skeleton.joint_dof);
+  std::string csv;
+  const std::size_t J = static_cast<std::size_t>(g.header().num_joints());
+  for (std::size_t f = 0; f < 300; ++f) {
+    const float* q = &fr.local_rotation[f * J * 4];
+    const double row[7] = {fr.root_translation[f * 3], fr.root_translation[f * 3 + 1], fr.root_translation[f * 3 + 2], q[1], q[2], q[3], q[0]};
+    for (int k = 0; k < 7; ++k) csv += (k ? "," : "") + io::csv_number(row[k]);
+    for (const std::int32_t j : model.coordinate_skeleton_joint)
+      csv += "," + io::csv_number(fr.joint_position[f * static_cast<std::size_t>(p) + static_cast<std::size_t>(offset[static_cast<std::size_t>(j)])]);
+    csv += "\n";
+  }
+  const std::string file = write_text(dir.file("in/clip.csv"), csv);
+  ASSERT_EQ(run_declash_binary({"import", "robot", "--model", urdf, file, "-o", dir.file("m.h5")}).exit_code, 0);
+  const ProcessResult rep = run_declash_binary({"repair", dir.file("m.h5"), "-o", dir.file("r.h5")});
+  ASSERT_EQ(rep.exit_code, 0) << rep.describe();
+  const ProcessResult exp = run_declash_binary({"export", "robot", dir.file("r.h5"), "-o", dir.file("out")});
+  ASSERT_EQ(exp.exit_code, 0) << exp.describe();
+  const io::JointCsvText before = io::parse_joint_csv(csv, 5, "in");
+  const io::JointCsvText after = io::parse_joint_csv(read_text(dir.file("out/clip.csv")), 5, "out");
+  ASSERT_EQ(after.frames, 300);
+  io::Hdf5Reader a(dir.file("m.h5")), b(dir.file("r.h5"));
+  engine::FrameBlock x, y;
+  a.read(0, 300, x);
+  b.read(0, 300, y);
+  int repaired = 0;
+  for (std::size_t f = 0; f < 300; ++f) {
+    bool moved = false;
+    for (std::size_t i = 0; i < J * 4; ++i) moved |= x.local_rotation[f * J * 4 + i] != y.local_rotation[f * J * 4 + i];
+    repaired += moved ? 1 : 0;
+    EXPECT_EQ(after.lines[f] != before.lines[f], moved) << "frame " << f;
+    for (std::size_t k = 0; k < 7; ++k) EXPECT_EQ(after.values[f * 12 + k], before.values[f * 12 + k]);  // the root never moves
+    // every written angle inside its range
+    for (std::size_t c = 0; c < model.coordinate_skeleton_joint.size(); ++c) {
+      const engine::JointDof& d = model.skeleton.joint_dof[static_cast<std::size_t>(model.coordinate_skeleton_joint[c])];
+      EXPECT_GE(after.values[f * 12 + 7 + c], static_cast<double>(d.lower) - 1e-9);
+      EXPECT_LE(after.values[f * 12 + 7 + c], static_cast<double>(d.upper) + 1e-9);
+    }
+  }
+  EXPECT_GT(repaired, 10);
+}
+
+TEST(RobotMotion, RealG1DescriptionRoundTrip) {
+  const fs::path dir_g1 = fs::path(DECLASH_SHARED_DATA) / "robots/g1";
+  const fs::path urdf = dir_g1 / "g1_29dof_rev_1_0.urdf", mjcf = dir_g1 / "g1_29dof_rev_1_0.xml";
+  if (!fs::exists(urdf)) GTEST_SKIP() << urdf << " is absent";
+  TempDir dir;
+  // a generated corpus of the G1, every angle within its range, checked
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "g1", "--model", urdf.string(), "-o", dir.file("g.h5"), "--frames",
+                                                "300", "--clips", "1", "--colliding", "0.5"});
+  ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+  {
+    io::Hdf5Reader reader(dir.file("g.h5"));
+    const engine::MotionHeader& h = reader.header();
+    EXPECT_EQ(h.num_coordinates(), 29);
+    engine::FrameBlock fr;
+    reader.read(0, 300, fr);
+    const std::vector<int> offset = engine::coordinate_offsets(h.skeleton.joint_dof);
+    for (std::size_t f = 0; f < 300; ++f)
+      for (std::size_t j = 1; j < h.skeleton.joint_dof.size(); ++j) {
+        const engine::JointDof& d = h.skeleton.joint_dof[j];
+        if (d.type != engine::DofType::hinge) continue;
+        const double q = fr.joint_position[f * 29 + static_cast<std::size_t>(offset[j])];
+        ASSERT_GE(q, static_cast<double>(d.lower)) << h.skeleton.joint_name[j];
+        ASSERT_LE(q, static_cast<double>(d.upper)) << h.skeleton.joint_name[j];
+      }
+  }
+  const ProcessResult check = run_declash_binary({"check", dir.file("g.h5"), "--json", dir.file("c.json")});
+  ASSERT_EQ(check.exit_code, 0) << check.describe();
+  EXPECT_GT(json_field(read_text(dir.file("c.json")), "colliding_frames_before"), 0.0) << read_text(dir.file("c.json"));
+  // 29 angles a row, through both descriptions
   std::string csv;
   for (int f = 0; f < 20; ++f) {
     csv += "0,0,0.79,0,0,0,1";
@@ -248,10 +325,10 @@ TEST(RobotMotion, RealG1DescriptionRoundTrip) {
     csv += "\n";
   }
   const std::string file = write_text(dir.file("dance.csv"), csv);
-  for (const fs::path model : {g1, g1.parent_path() / "g1_29dof_rev_1_0.urdf"}) {
+  for (const fs::path& model : {urdf, mjcf}) {
     SCOPED_TRACE(model.string());
     const ProcessResult imp = run_declash_binary({"import", "robot", "--model", model.string(), file, "-o", dir.file("d.h5"), "--force"});
-    REQUIRE_READERS(imp);
+    if (!has_model_readers(imp)) continue;  // the MJCF reader is not in this build yet
     ASSERT_EQ(imp.exit_code, 0) << imp.describe();
     ASSERT_EQ(run_declash_binary({"export", "robot", dir.file("d.h5"), "-o", dir.file("out"), "--force"}).exit_code, 0);
     EXPECT_EQ(read_text(dir.file("out/dance.csv")), csv);

@@ -161,8 +161,11 @@ TEST(JointCsv, CleanFramesExportByteIdenticalChangedOnesOnlyTheirFields) {
   const io::JointCsvText back = io::parse_joint_csv(io::export_robot_csv(imp.data.header, imp.source, nullptr, 0, fr, nullptr), 4, "x");
   EXPECT_NEAR(back.values[1 * 11 + 9], 0.75, 1e-6);
   const io::JointCsvText source = io::parse_joint_csv(kCsv, 4, "x");
-  for (int k = 0; k < 11; ++k)
-    if (k != 9) EXPECT_EQ(back.values[11 + k], source.values[11 + k]) << k;
+  for (int k = 0; k < 11; ++k) {
+    if (k != 9) {
+      EXPECT_EQ(back.values[11 + k], source.values[11 + k]) << k;
+    }
+  }
   EXPECT_EQ(back.lines[1].substr(0, 36), source.lines[1].substr(0, 36));  // the untouched fields' text
   EXPECT_EQ(back.lines[0], io::parse_joint_csv(kCsv, 4, "x").lines[0]);
   EXPECT_EQ(back.lines[2], io::parse_joint_csv(kCsv, 4, "x").lines[2]);

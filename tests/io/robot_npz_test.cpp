@@ -117,9 +117,10 @@ TEST(QposNpz, ChangedFramesRewriteOnlyTheirChangedValues) {
   ASSERT_TRUE(back[0].header.fortran_order);
   const std::vector<double> got = io::qpos_values(back[0], 11, "back");
   const std::vector<double> was = io::qpos_values(entries[0], 11, "was");
-  for (std::size_t i = 0; i < got.size(); ++i)
-    if (i == 3 * 11 + 8) EXPECT_EQ(got[i], static_cast<double>(1.25f));
-    else EXPECT_EQ(got[i], was[i]) << i;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const double want = i == 3 * 11 + 8 ? static_cast<double>(1.25f) : was[i];
+    EXPECT_EQ(got[i], want) << i;
+  }
 }
 
 TEST(QposNpz, CsvAndNpzConvertIntoEachOther) {
