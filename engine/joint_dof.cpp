@@ -177,6 +177,37 @@ void hinge_constants(const JointDof& dof, float* out) {
   out[kHingeLimited] = 1.0f;
 }
 
+void project_frame_to_joints(int joints, const std::int32_t* motion, const float* hinge, float* frame) {
+  for (int j = 1; j < joints; ++j) {
+    const float* h = hinge + j * kHingeFloats;
+    float* q = frame + 4 * j;
+    if (motion[j] == kMotionNone) {
+      for (int k = 0; k < 4; ++k) q[k] = h[kHingeF + k];
+      continue;
+    }
+    if (motion[j] != kMotionHinge) continue;
+    float c = h[kHingeF] * q[0] + h[kHingeF + 1] * q[1] + h[kHingeF + 2] * q[2] + h[kHingeF + 3] * q[3];
+    float s = h[kHingeA] * q[0] + h[kHingeA + 1] * q[1] + h[kHingeA + 2] * q[2] + h[kHingeA + 3] * q[3];
+    const float norm2 = c * c + s * s;
+    const bool degenerate = !(norm2 > 0.0f);
+    const float inv = degenerate ? 0.0f : 1.0f / std::sqrt(norm2);
+    c = degenerate ? 1.0f : c * inv;
+    s = degenerate ? 0.0f : s * inv;
+    if (h[kHingeLimited] != 0.0f) {
+      const float cm = h[kHingeCentre], sm = h[kHingeCentre + 1];
+      const float along_centre = c * cm + s * sm;
+      const float sign = along_centre < 0.0f ? -1.0f : 1.0f;
+      const float cc = sign * c, ss = sign * s;
+      if (sign * along_centre < h[kHingeCosHalfWidth]) {
+        const bool above = (ss * cm - cc * sm) > 0.0f;
+        c = sign * (above ? h[kHingeUpper] : h[kHingeLower]);
+        s = sign * (above ? h[kHingeUpper + 1] : h[kHingeLower + 1]);
+      }
+    }
+    for (int k = 0; k < 4; ++k) q[k] = c * h[kHingeF + k] + s * h[kHingeA + k];
+  }
+}
+
 void refresh_coordinates(const std::vector<JointDof>& dofs, const std::vector<int>& offsets, const float* local_rotation,
                          double* coords) {
   for (std::size_t j = 1; j < dofs.size(); ++j) {

@@ -73,6 +73,11 @@ enum HingeField : int { kHingeF = 0, kHingeA = 4, kHingeCentre = 8, kHingeCosHal
                         kHingeUpper = 13, kHingeLimited = 15 };
 void hinge_constants(const JointDof& dof, float* out);
 
+// One frame's local rotations ([J][4] w, x, y, z) put on their joints' degrees of freedom, with the
+// same float arithmetic as the batch kernels' projection (engine/joint_constraints_batch.cpp): hinges on
+// their circles and within range, fixed joints at their frames. motion and hinge as in BatchModel.
+void project_frame_to_joints(int joints, const std::int32_t* motion, const float* hinge, float* frame);
+
 // Rewrites a frame's coordinates (as coordinate_offsets lays them out) from its local rotations ([J][4]
 // w, x, y, z), each taken nearest its old value: after a repair moved the frame.
 void refresh_coordinates(const std::vector<JointDof>& dofs, const std::vector<int>& offsets, const float* local_rotation,

@@ -1,0 +1,210 @@
+// Joint-space repair (engine/joint_dof.hpp, engine/joint_constraints_batch.cpp): a hinge's coordinates
+// round-trip through its rotation; the batched gradient of a hinge joint is dE/dangle, checked against
+// central differences of the double-precision reference energy; fixed joints get none; and a repair
+// with either method leaves every hinge on its axis and within its range, fixed joints and the root
+// bit for bit as they were.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "datasets/skeletons.hpp"
+#include "engine/batch_engine.hpp"
+#include "engine/joint_dof.hpp"
+#include "engine/scalar_reference.hpp"
+#include "tests/engine/batch_fixtures.hpp"
+
+namespace declash::engine {
+namespace {
+
+using scalar::Quat;
+using scalar::Vec4;
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// The H1-like test robot with hinge joints: yaw about z, roll about x, pitch, knee, ankle and elbow
+// about y, toes and head fixed; every hinge's frame a small random tilt, its range +-limit.
+SkeletonSpec hinge_robot(std::mt19937& rng, float limit) {
+  SkeletonSpec spec = datasets::robot_skeleton();
+  spec.joint_dof.resize(spec.joint_parent.size());
+  spec.joint_dof[0].type = DofType::free;
+  for (std::size_t j = 1; j < spec.joint_dof.size(); ++j) {
+    JointDof& d = spec.joint_dof[j];
+    const std::string& name = spec.joint_name[j];
+    if (ends_with(name, "toe") || name == "head" || name == "torso") {
+      d.type = DofType::fixed;
+    } else {
+      d.type = DofType::hinge;
+      d.axis = ends_with(name, "yaw") ? std::array<float, 3>{0, 0, 1}
+                                      : ends_with(name, "roll") ? std::array<float, 3>{1, 0, 0} : std::array<float, 3>{0, 1, 0};
+      d.lower = -limit;
+      d.upper = limit;
+    }
+    const Quat<double> tilt = fixtures::random_small_rotation<double>(rng, 0.2);
+    d.frame = {float(tilt.w()), float(tilt.x()), float(tilt.y()), float(tilt.z())};
+    // a unit quaternion in float: renormalise in double, then round
+    double n = 0.0;
+    for (float c : d.frame) n += double(c) * double(c);
+    for (float& c : d.frame) c = static_cast<float>(double(c) / std::sqrt(n));
+  }
+  return spec;
+}
+
+std::vector<Quat<double>> pose_of(const SkeletonSpec& spec, const std::vector<double>& angle) {
+  std::vector<Quat<double>> pose(spec.joint_parent.size(), Quat<double>::Identity());
+  for (std::size_t j = 1; j < pose.size(); ++j) {
+    const std::array<double, 4> q = joint_local_rotation(spec.joint_dof[j], &angle[j]);
+    pose[j] = Quat<double>(q[0], q[1], q[2], q[3]);
+  }
+  return pose;
+}
+
+// random in-range angles until the pose collides
+std::vector<double> colliding_angles(const SkeletonSpec& spec, const Skeleton& skel, std::mt19937& rng, float limit) {
+  std::uniform_real_distribution<double> angle(-double(limit), double(limit));
+  for (;;) {
+    std::vector<double> a(spec.joint_parent.size(), 0.0);
+    for (std::size_t j = 1; j < a.size(); ++j) a[j] = angle(rng);
+    if (fixtures::pose_energy(skel, Params{}, pose_of(spec, a)).total > 0.0) return a;
+  }
+}
+
+std::vector<Quat<float>> to_float(const std::vector<Quat<double>>& pose) {
+  std::vector<Quat<float>> out;
+  for (const auto& q : pose) out.push_back(q.cast<float>());
+  return out;
+}
+
+TEST(JointDof, HingeAngleComesBackFromItsRotationNearTheHint) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-9.0, 9.0);
+  for (int k = 0; k < 200; ++k) {
+    JointDof d;
+    d.type = DofType::hinge;
+    const auto axis = fixtures::random_axis<double>(rng);
+    d.axis = {float(axis.x()), float(axis.y()), float(axis.z())};
+    const auto f = fixtures::random_unit_quat<double>(rng);
+    d.frame = {float(f.w()), float(f.x()), float(f.y()), float(f.z())};
+    const double theta = angle(rng);
+    const std::array<double, 4> q = joint_local_rotation(d, &theta);
+    const float local[4] = {float(q[0]), float(q[1]), float(q[2]), float(q[3])};
+    double back = 0.0;
+    const double hint = theta + 0.5;  // within pi of the truth: the same turn comes back
+    joint_coordinates(d, local, &hint, &back);
+    EXPECT_NEAR(back, theta, 1e-5) << "k " << k;
+  }
+}
+
+TEST(JointSpace, HingeGradientMatchesCentralDifferencesInDouble) {
+  std::mt19937 rng(21);
+  const float limit = 2.0f;
+  const SkeletonSpec spec = hinge_robot(rng, limit);
+  const Skeleton skel = build_skeleton(spec, Params{});
+  const int frames = 32;
+  std::vector<std::vector<double>> angles;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) {
+    angles.push_back(colliding_angles(spec, skel, rng, limit));
+    poses.push_back(to_float(pose_of(spec, angles.back())));
+  }
+  fixtures::KernelHarness h(skel, Params{}, frames);
+  h.gather(fixtures::to_wxyz(poses), frames);
+  h.fk();
+  h.energy_gradient();
+  int compared = 0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    double scale = 0.0;
+    std::vector<double> fd(spec.joint_parent.size(), 0.0);
+    for (std::size_t j = 1; j < fd.size(); ++j) {
+      if (spec.joint_dof[j].type != DofType::hinge) continue;
+      const double step = 1e-6;
+      std::vector<double> plus = angles[f], minus = angles[f];
+      plus[j] += step;
+      minus[j] -= step;
+      fd[j] = (fixtures::pose_energy(skel, Params{}, pose_of(spec, plus)).total -
+               fixtures::pose_energy(skel, Params{}, pose_of(spec, minus)).total) / (2.0 * step);
+      scale = std::max(scale, std::abs(fd[j]));
+    }
+    for (int j = 1; j < skel.num_joints; ++j) {
+      const Vec4<double> g(h.gradient(j, 0, f), h.gradient(j, 1, f), h.gradient(j, 2, f), h.gradient(j, 3, f));
+      const JointDof& d = spec.joint_dof[static_cast<std::size_t>(j)];
+      if (d.type != DofType::hinge) {
+        EXPECT_EQ(g.norm(), 0.0) << "fixed joint " << j << " frame " << f;
+        continue;
+      }
+      // dq/dangle = q * (0, axis) / 2, a tangent of length 1/2
+      const Quat<double> q(h.quat(j, 0, f), h.quat(j, 1, f), h.quat(j, 2, f), h.quat(j, 3, f));
+      const Quat<double> t = q * Quat<double>(0.0, d.axis[0], d.axis[1], d.axis[2]);
+      const Vec4<double> tangent(t.w(), t.x(), t.y(), t.z());
+      const double along = 0.5 * g.dot(tangent);
+      EXPECT_NEAR(along, fd[static_cast<std::size_t>(j)], 2e-3 * scale + 1e-7) << "joint " << j << " frame " << f;
+      // and nothing off the hinge's circle
+      EXPECT_LE((g - g.dot(tangent) * tangent).norm(), 1e-5 * (g.norm() + 1e-9) + 1e-9) << "joint " << j;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, frames * 10);
+}
+
+void expect_repair_stays_in_joint_space(Method method) {
+  std::mt19937 rng(31 + static_cast<unsigned>(method));
+  const float limit = 1.2f;
+  const SkeletonSpec spec = hinge_robot(rng, limit);
+  Params params;
+  params.method = method;
+  const Skeleton skel = build_skeleton(spec, params);
+  const int frames = 48;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) poses.push_back(to_float(pose_of(spec, colliding_angles(spec, skel, rng, limit))));
+  const std::vector<float> input = fixtures::to_wxyz(poses);
+  std::vector<float> output = input;
+  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
+  BatchEngine engine(params, skel.num_joints, 32);
+  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
+  engine.repair(skel, output, stats, before, after);
+  int repaired = 0, lowered = 0;
+  const std::size_t joints = spec.joint_parent.size();
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    repaired += stats[f].status == FrameStatus::repaired ? 1 : 0;
+    lowered += stats[f].after.total < stats[f].before.total ? 1 : 0;
+    for (std::size_t j = 0; j < joints; ++j) {
+      const float* q = &output[(f * joints + j) * 4];
+      const float* q0 = &input[(f * joints + j) * 4];
+      const JointDof& d = spec.joint_dof[j];
+      if (d.type != DofType::hinge) {
+        EXPECT_EQ(std::memcmp(q, q0, 4 * sizeof(float)), 0) << "joint " << j << " frame " << f << " moved";
+        continue;
+      }
+      double angle = 0.0;
+      joint_coordinates(d, q, nullptr, &angle);
+      EXPECT_GE(angle, double(d.lower) - 1e-5) << "joint " << j << " frame " << f;
+      EXPECT_LE(angle, double(d.upper) + 1e-5) << "joint " << j << " frame " << f;
+      // on the hinge: the rotation of that angle, to float rounding
+      const std::array<double, 4> back = joint_local_rotation(d, &angle);
+      double diff = 0.0;
+      for (int c = 0; c < 4; ++c) diff = std::max(diff, std::abs(back[static_cast<std::size_t>(c)] - double(q[c])));
+      EXPECT_LE(diff, 2e-6) << "joint " << j << " frame " << f;
+    }
+  }
+  // the seed's fixed step is slow on a robot's small energies: it lowers them; separate clears them
+  if (method == Method::separate) {
+    EXPECT_GT(repaired, frames / 2);
+  }
+  EXPECT_GT(lowered, frames / 2) << method_name(method);
+}
+
+TEST(JointSpace, SeedRepairKeepsHingesOnTheirAxesWithinRange) { expect_repair_stays_in_joint_space(Method::seed); }
+
+TEST(JointSpace, SeparateRepairKeepsHingesOnTheirAxesWithinRange) {
+  expect_repair_stays_in_joint_space(Method::separate);
+}
+
+}  // namespace
+}  // namespace declash::engine
