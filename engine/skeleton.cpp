@@ -268,8 +268,7 @@ std::string pair_name(const Skeleton& skel, int k) {
     return skel.joint_name[p.i] + " ~ " + skel.joint_name[p.j];
   }
   const BonePair p = skel.capsule_pairs[k - spheres];
-  auto bone = [&](int b) { return skel.joint_name[skel.joint_parent[b]] + "-" + skel.joint_name[b]; };
-  return bone(p.m) + " ~ " + bone(p.n);
+  return capsule_name(skel, p.m) + " ~ " + capsule_name(skel, p.n);
 }
 
 }  // namespace declash::engine

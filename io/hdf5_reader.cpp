@@ -318,7 +318,10 @@ void read_robot_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine:
   std::vector<std::int64_t> dims;
   auto validate = [&](const std::string& name) {
     if (std::string problem = engine::validate_skeleton(spec); !problem.empty()) v.reject(name, problem);
-    v.add_stored(name, stored);
+  };
+  // strings are hashed by their text (a variable-length string's stored element is a pointer)
+  auto hash_text = [&](const std::vector<std::string>& values) {
+    for (const std::string& text : values) stored.add_bytes(text.c_str(), text.size() + 1);
   };
   if (v.exists("/skeleton/dof_type")) {
     const std::vector<std::string> types = v.strings("/skeleton/dof_type", {{joints, "J"}}, dims);
@@ -342,10 +345,13 @@ void read_robot_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine:
     }
     for (const char* name : {"/skeleton/dof_type", "/skeleton/dof_axis", "/skeleton/dof_range", "/skeleton/joint_frame"})
       validate(name);
+    hash_text(types);
+    for (const char* name : {"/skeleton/dof_axis", "/skeleton/dof_range", "/skeleton/joint_frame"}) v.add_stored(name, stored);
   }
   if (v.exists("/skeleton/bone_name")) {
     spec.bone_name = v.strings("/skeleton/bone_name", {{joints, "J"}}, dims);
     validate("/skeleton/bone_name");
+    hash_text(spec.bone_name);
   }
   auto flags = [&](const char* name, std::vector<std::uint8_t>& out) {
     if (!v.exists(name)) return;
@@ -358,6 +364,7 @@ void read_robot_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine:
       out[j] = static_cast<std::uint8_t>(values[j]);
     }
     validate(name);
+    v.add_stored(name, stored);
   };
   flags("/skeleton/sphere_collides", spec.joint_collides);
   flags("/skeleton/capsule_collides", spec.bone_collides);
@@ -365,8 +372,8 @@ void read_robot_skeleton(const Validator& v, engine::SkeletonSpec& spec, engine:
     const std::vector<std::string> a = v.strings("/skeleton/collision_pair_a", {{-1, "P", kMaxJoints * kMaxJoints, "pairs"}}, dims);
     const std::vector<std::string> b = v.strings("/skeleton/collision_pair_b", {{dims[0], "P"}}, dims);
     for (std::size_t k = 0; k < a.size(); ++k) spec.listed_pairs.push_back({a[k], b[k], "model"});
-    v.add_stored("/skeleton/collision_pair_a", stored);
-    v.add_stored("/skeleton/collision_pair_b", stored);
+    hash_text(a);
+    hash_text(b);
   }
 }
 

@@ -735,6 +735,7 @@ void Hdf5Writer::finish(const engine::RunSummary& summary) {
   for (Handle& column : impl.stat_columns) column.reset();
   impl.rotation.reset();
   impl.translation.reset();
+  impl.coordinates.reset();
   impl.dcpl.reset();
   impl.gcpl.reset();
   if (!impl.file.close()) h5::fail(kWrite, impl.path, "cannot flush and close " + impl.temp_path);

@@ -161,8 +161,9 @@ class ShardRunner {
     const std::size_t coordinates = slot.frames.joint_position.size() / static_cast<std::size_t>(slot.frames.count);
     for (std::size_t f = 0; f < slot.stats.size(); ++f) {
       const FrameStatus status = slot.stats[f].status;
+      // the statuses whose pose differs from the input (clean, unchanged and invalid frames keep theirs)
       const bool moved = status == FrameStatus::repaired || status == FrameStatus::reduced ||
-                         status == FrameStatus::smoothed || slot.stats[f].rotation_change > 0.0f;
+                         status == FrameStatus::smoothed;
       if (!moved) continue;
       refresh_coordinates(header_.skeleton.joint_dof, coordinate_offsets_, slot.frames.local_rotation.data() + f * per_frame,
                           slot.frames.joint_position.data() + f * coordinates);

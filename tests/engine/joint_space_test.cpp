@@ -18,6 +18,7 @@
 #include "engine/joint_dof.hpp"
 #include "engine/scalar_reference.hpp"
 #include "tests/engine/batch_fixtures.hpp"
+#include "tests/reference/hinge_robot.hpp"
 
 namespace declash::engine {
 namespace {
@@ -25,62 +26,10 @@ namespace {
 using scalar::Quat;
 using scalar::Vec4;
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// The H1-like test robot with hinge joints: yaw about z, roll about x, pitch, knee, ankle and elbow
-// about y, toes and head fixed; every hinge's frame a small random tilt, its range +-limit.
-SkeletonSpec hinge_robot(std::mt19937& rng, float limit) {
-  SkeletonSpec spec = datasets::robot_skeleton();
-  spec.joint_dof.resize(spec.joint_parent.size());
-  spec.joint_dof[0].type = DofType::free;
-  for (std::size_t j = 1; j < spec.joint_dof.size(); ++j) {
-    JointDof& d = spec.joint_dof[j];
-    const std::string& name = spec.joint_name[j];
-    if (ends_with(name, "toe") || name == "head" || name == "torso") {
-      d.type = DofType::fixed;
-    } else {
-      d.type = DofType::hinge;
-      d.axis = ends_with(name, "yaw") ? std::array<float, 3>{0, 0, 1}
-                                      : ends_with(name, "roll") ? std::array<float, 3>{1, 0, 0} : std::array<float, 3>{0, 1, 0};
-      d.lower = -limit;
-      d.upper = limit;
-    }
-    const Quat<double> tilt = fixtures::random_small_rotation<double>(rng, 0.2);
-    d.frame = {float(tilt.w()), float(tilt.x()), float(tilt.y()), float(tilt.z())};
-    // a unit quaternion in float: renormalise in double, then round
-    double n = 0.0;
-    for (float c : d.frame) n += double(c) * double(c);
-    for (float& c : d.frame) c = static_cast<float>(double(c) / std::sqrt(n));
-  }
-  return spec;
-}
-
-std::vector<Quat<double>> pose_of(const SkeletonSpec& spec, const std::vector<double>& angle) {
-  std::vector<Quat<double>> pose(spec.joint_parent.size(), Quat<double>::Identity());
-  for (std::size_t j = 1; j < pose.size(); ++j) {
-    const std::array<double, 4> q = joint_local_rotation(spec.joint_dof[j], &angle[j]);
-    pose[j] = Quat<double>(q[0], q[1], q[2], q[3]);
-  }
-  return pose;
-}
-
-// random in-range angles until the pose collides
-std::vector<double> colliding_angles(const SkeletonSpec& spec, const Skeleton& skel, std::mt19937& rng, float limit) {
-  std::uniform_real_distribution<double> angle(-double(limit), double(limit));
-  for (;;) {
-    std::vector<double> a(spec.joint_parent.size(), 0.0);
-    for (std::size_t j = 1; j < a.size(); ++j) a[j] = angle(rng);
-    if (fixtures::pose_energy(skel, Params{}, pose_of(spec, a)).total > 0.0) return a;
-  }
-}
-
-std::vector<Quat<float>> to_float(const std::vector<Quat<double>>& pose) {
-  std::vector<Quat<float>> out;
-  for (const auto& q : pose) out.push_back(q.cast<float>());
-  return out;
-}
+using fixtures::colliding_angles;
+using fixtures::hinge_robot;
+using fixtures::pose_of;
+using fixtures::to_float;
 
 TEST(JointDof, HingeAngleComesBackFromItsRotationNearTheHint) {
   std::mt19937 rng(11);

@@ -28,6 +28,13 @@
 
 namespace declash::io::testing {
 
+// Sets SOURCE_DATE_EPOCH (the time /provenance records) for one test, so two runs can match byte for byte.
+class ScopedEpoch {
+ public:
+  explicit ScopedEpoch(const char* value) { setenv("SOURCE_DATE_EPOCH", value, 1); }
+  ~ScopedEpoch() { unsetenv("SOURCE_DATE_EPOCH"); }
+};
+
 // A fresh directory removed with everything in it at the end of the test.
 class TempDir {
  public:

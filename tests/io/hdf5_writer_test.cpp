@@ -20,12 +20,7 @@ using testing::RawFile;
 using testing::RawReader;
 using testing::TempDir;
 
-// Sets SOURCE_DATE_EPOCH for one test.
-class ScopedEpoch {
- public:
-  explicit ScopedEpoch(const char* value) { setenv("SOURCE_DATE_EPOCH", value, 1); }
-  ~ScopedEpoch() { unsetenv("SOURCE_DATE_EPOCH"); }
-};
+using testing::ScopedEpoch;
 
 // Per-frame statistics with distinct, exactly representable values: frame f gets f/8 etc.
 std::vector<engine::FrameStats> frame_stats(std::int64_t frames) {
