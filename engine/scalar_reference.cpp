@@ -110,6 +110,61 @@ EnergyParts to_parts(const Energy<double>& e) {
   return {narrow(e.sphere), narrow(e.capsule), narrow(e.total), narrow(e.penetration)};
 }
 
+// A robot joint's part of the gradient (engine/joint_dof.hpp), as the batch kernels take it
+// (engine/joint_constraints_batch.cpp): along a hinge's circle q = c F + s A only, none for a fixed joint.
+template <class T>
+void constrain_to_joints(const Skeleton& skel, const Quat<T>* local_rotation, Vec4<T>* gradient) {
+  for (int k = 1; k < skel.num_joints; ++k) {
+    const JointDof& d = skel.joint_dof[static_cast<std::size_t>(k)];
+    const JointMotion motion = joint_motion(d);
+    if (motion == kMotionNone) gradient[k].setZero();
+    if (motion != kMotionHinge) continue;
+    float h[kHingeFloats];
+    hinge_constants(d, h);
+    const Vec4<T> f = Vec4<float>(h[kHingeF], h[kHingeF + 1], h[kHingeF + 2], h[kHingeF + 3]).template cast<T>();
+    const Vec4<T> a = Vec4<float>(h[kHingeA], h[kHingeA + 1], h[kHingeA + 2], h[kHingeA + 3]).template cast<T>();
+    const Vec4<T> q = as_wxyz(local_rotation[k]);
+    const T c = f.dot(q), s = a.dot(q);
+    const T norm = std::sqrt(c * c + s * s);
+    const Vec4<T> t = norm > T(0) ? Vec4<T>((c * a - s * f) / norm) : Vec4<T>::Zero();
+    gradient[k] = gradient[k].dot(t) * t;
+  }
+}
+
+// Puts q back on its joint: a hinge's on its circle and within range, a fixed joint's at its frame (the
+// double-precision twin of the batch kernels' project_joints).
+void project_to_joints(const Skeleton& skel, Quat<double>* q) {
+  for (int k = 1; k < skel.num_joints; ++k) {
+    const JointDof& d = skel.joint_dof[static_cast<std::size_t>(k)];
+    const JointMotion motion = joint_motion(d);
+    if (motion == kMotionFree) continue;
+    float h[kHingeFloats];
+    hinge_constants(d, h);
+    const Vec4<double> f = Vec4<float>(h[kHingeF], h[kHingeF + 1], h[kHingeF + 2], h[kHingeF + 3]).cast<double>();
+    const Vec4<double> a = Vec4<float>(h[kHingeA], h[kHingeA + 1], h[kHingeA + 2], h[kHingeA + 3]).cast<double>();
+    if (motion == kMotionNone) {
+      q[k] = Quat<double>(f[0], f[1], f[2], f[3]);
+      continue;
+    }
+    const Vec4<double> v = as_wxyz(q[k]);
+    double c = f.dot(v), s = a.dot(v);
+    const double norm = std::sqrt(c * c + s * s);
+    c = norm > 0.0 ? c / norm : 1.0;
+    s = norm > 0.0 ? s / norm : 0.0;
+    if (h[kHingeLimited] != 0.0f) {
+      const double cm = h[kHingeCentre], sm = h[kHingeCentre + 1];
+      const double sign = c * cm + s * sm < 0.0 ? -1.0 : 1.0;
+      if (sign * (c * cm + s * sm) < double(h[kHingeCosHalfWidth])) {
+        const bool above = sign * (s * cm - c * sm) > 0.0;
+        c = sign * double(above ? h[kHingeUpper] : h[kHingeLower]);
+        s = sign * double(above ? h[kHingeUpper + 1] : h[kHingeLower + 1]);
+      }
+    }
+    const Vec4<double> out = c * f + s * a;
+    q[k] = Quat<double>(out[0], out[1], out[2], out[3]);
+  }
+}
+
 }  // namespace
 
 template <class T>
@@ -167,6 +222,7 @@ Energy<T> energy_and_gradient(const Skeleton& skel, const Params& params, const 
     grad -= q.dot(grad) * q;
     gradient[k] = grad;
   }
+  if (!skel.joint_dof.empty()) constrain_to_joints(skel, local_rotation, gradient);
   return out;
 }
 
@@ -196,6 +252,7 @@ FrameStats repair_seed(const Skeleton& skel, const Params& params, Quat<float>* 
       const Vec4<double> next = (as_wxyz(q[j]) - eta * gradient[j]).normalized();
       q[j] = Quat<double>(next[0], next[1], next[2], next[3]);
     }
+    if (!skel.joint_dof.empty()) project_to_joints(skel, q.data());
     ++steps;
     e = energy_and_gradient<double>(skel, params, q.data(), gradient.data());
   }

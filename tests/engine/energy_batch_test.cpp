@@ -6,6 +6,7 @@
 
 #include "engine/segment_distance.hpp"
 #include "tests/engine/batch_fixtures.hpp"
+#include "tests/reference/hinge_robot.hpp"
 
 namespace declash::engine {
 namespace {
@@ -167,6 +168,9 @@ void expect_gradient_matches(const Skeleton& skel, unsigned seed) {
 TEST(EnergyBatch, BatchedGradientMatchesScalarReference) {
   expect_gradient_matches(fixtures::smpl24(), 301);
   expect_gradient_matches(fixtures::robot(), 302);
+  // joint-space gradients of a hinge-jointed robot: both keep the part each hinge can follow
+  std::mt19937 rng(304);
+  expect_gradient_matches(build_skeleton(fixtures::hinge_robot(rng, 2.0f), Params{}), 304);
 }
 
 // capsule radii of their own (not the parent's sphere) reach every kernel as the reference sees them
