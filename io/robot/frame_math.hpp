@@ -73,9 +73,9 @@ inline Quat from_matrix(const std::array<Vec3, 3>& m) {
 // the smallest rotation taking unit `from` to unit `to`
 inline Quat between(const Vec3& from, const Vec3& to) {
   const double c = dot(from, to);
-  if (c < -1.0 + 1e-12) {  // opposite: half a turn about any axis orthogonal to `from`
-    Vec3 axis = cross(from, {1, 0, 0});
-    if (norm(axis) < 1e-6) axis = cross(from, {0, 1, 0});
+  if (c < -1.0 + 1e-12) {  // opposite: half a turn about x made orthogonal to `from` (MuJoCo's for z: about x)
+    Vec3 axis = sub(Vec3{1, 0, 0}, scale(from, from[0]));
+    if (norm(axis) < 1e-6) axis = sub(Vec3{0, 1, 0}, scale(from, from[1]));
     axis = scale(axis, 1.0 / norm(axis));
     return {0.0, axis[0], axis[1], axis[2]};
   }
