@@ -1,0 +1,227 @@
+// declash's robot FK against MuJoCo's own (libmujoco, Debian libmujoco-dev 2.2.2): the same MJCF loaded
+// with mj_loadXML and read with io::read_mjcf, random qpos within the ranges, mj_kinematics; every
+// joint anchor (xanchor), every body origin (xpos) and both ends of every collision capsule (from
+// geom_xpos / geom_xmat) agree to 1e-5 m. MuJoCo 2.2.2 predates some attributes of today's files
+// (actuatorfrcrange, <option ls_iterations>, <flag eulerdamp>, inheritrange; autolimits is off by default
+// in 2.2.2 and on today) and the mesh files are not in the data set: MuJoCo loads a copy without them,
+// without meshes and actuators, with autolimits="true" (none of which changes kinematics); declash reads
+// the original.
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+
+#include "io/robot/mjcf_reader.hpp"
+#include "tests/io/robot_fk.hpp"
+#include "tests/support/temp_path.hpp"
+
+namespace declash {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Vec3d;
+
+constexpr double kPi = 3.14159265358979323846;
+
+const char* kForms = R"(<mujoco model="forms">
+  <compiler %COMPILER% autolimits="true"/>
+  <default>
+    <joint axis="0 1 0" range="-120 120"/>
+    <default class="arm"><joint axis="1 0 0"/><geom type="capsule" size="0.03 0.1"/></default>
+  </default>
+  <worldbody>
+    <geom name="floor" type="plane" size="2 2 0.1"/>
+    <body name="base" pos="0.1 0.2 1">
+      <freejoint/>
+      <geom name="base_box" type="box" size="0.1 0.2 0.05" euler="10 20 30"/>
+      <body name="a" pos="0 0.2 0" quat="0.9 0.1 0.3 -0.2" childclass="arm">
+        <joint name="a1"/>
+        <geom name="a_cap" fromto="0 0 0 0.3 0.1 -0.2"/>
+        <body name="b" pos="0.3 0.1 -0.2" axisangle="1 1 0 40">
+          <joint name="b1" pos="0 0 0.05"/>
+          <joint name="b2" axis="0 0 1" pos="0.02 0 0"/>
+          <geom name="b_cap" pos="0.1 0 0" zaxis="1 0 1"/>
+          <body name="c" pos="0.2 0 0" xyaxes="0 1 0 -1 0 1">
+            <joint name="c1" class="arm" axis="0.3 0.4 0.5" limited="false"/>
+            <geom name="c_sph" type="sphere" size="0.04" pos="0.05 0 0"/>
+            <geom name="c_cyl" type="cylinder" size="0.02 0.05" euler="30 0 60"/>
+          </body>
+        </body>
+      </body>
+      <body name="d" pos="0 -0.2 0" euler="90 0 45">
+        <joint name="d1" axis="0 0 1"/>
+        <geom name="d_box" type="box" size="0.02 0.08 0.03" pos="0 0 0.1" axisangle="0 1 0 30"/>
+        <geom name="d_zbox" type="box" size="0.02 0.03" fromto="0 0 0 0 0.1 -0.1"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+)";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// the file without what MuJoCo 2.2.2 cannot load and kinematics does not need
+std::string for_mujoco_222(std::string t) {
+  for (const char* pattern : {R"(<mesh\b[^>]*/>)", R"(<geom\b[^>]*\bmesh="[^"]*"[^>]*/>)", R"(<geom\b[^>]*\bclass="visual"[^>]*/>)",
+                              R"(\sactuatorfrc(range|limited)="[^"]*")", R"(<flag\b[^>]*/>)", R"(<actuator>[\s\S]*?</actuator>)",
+                              R"(<keyframe>[\s\S]*?</keyframe>)", R"(<option\b[^>]*/>)", R"(<option\b[^>]*>[\s\S]*?</option>)", R"(<sensor>[\s\S]*?</sensor>)", R"(<position\b[^>]*/>)"})
+    t = std::regex_replace(t, std::regex(pattern), "");
+  // today's default (MuJoCo >= 2.3.3): a range limits its joint
+  return std::regex_replace(t, std::regex(R"(<compiler\b(?![^>]*autolimits))"), R"(<compiler autolimits="true")");
+}
+
+struct Loaded {
+  mjModel* m = nullptr;
+  std::string error;
+};
+
+Loaded load(const fs::path& p) {
+  char error[1000] = "";
+  Loaded l;
+  l.m = mj_loadXML(p.string().c_str(), nullptr, error, sizeof error);
+  l.error = error;
+  return l;
+}
+
+// compares MuJoCo and declash on `trials` random configurations; returns the largest difference
+double compare(const mjModel* m, const io::RobotModel& robot, int trials, unsigned seed) {
+  const engine::SkeletonSpec& s = robot.skeleton;
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    mju_copy(d->qpos, m->qpos0, m->nq);
+    std::map<std::string, double> angle;
+    Vec3d root{0, 0, 0};
+    test::Mat3 root_rot = test::mat_identity();
+    for (int j = 0; j < m->njnt; ++j) {
+      const int a = m->jnt_qposadr[j];
+      if (m->jnt_type[j] == mjJNT_FREE) {
+        for (int k = 0; k < 3; ++k) d->qpos[a + k] = root[k] = unit(rng);
+        double q[4] = {unit(rng), unit(rng), unit(rng), unit(rng)};
+        mju_normalize4(q);
+        for (int k = 0; k < 4; ++k) d->qpos[a + 3 + k] = q[k];
+        root_rot = test::mat_from_quat(q[0], q[1], q[2], q[3]);
+      } else if (m->jnt_type[j] == mjJNT_HINGE) {
+        const bool limited = m->jnt_limited[j] != 0;
+        const double lo = limited ? m->jnt_range[2 * j] : -kPi, hi = limited ? m->jnt_range[2 * j + 1] : kPi;
+        d->qpos[a] = lo + (hi - lo) * 0.5 * (unit(rng) + 1.0);
+        angle[mj_id2name(m, mjOBJ_JOINT, j)] = d->qpos[a];
+      }
+    }
+    mj_kinematics(m, d);
+    const test::WorldPose w = test::robot_fk(s, angle, root, root_rot);
+    auto check = [&](const Vec3d& ours, const mjtNum* theirs, const std::string& what) {
+      const double diff = test::distance(ours, {theirs[0], theirs[1], theirs[2]});
+      worst = std::max(worst, diff);
+      EXPECT_LT(diff, 1e-5) << what << " trial " << trial;
+    };
+    // joint anchors: the skeleton joint of each hinge
+    for (int j = 0; j < m->njnt; ++j) {
+      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      const int ours = test::joint_index(s, mj_id2name(m, mjOBJ_JOINT, j));
+      EXPECT_GE(ours, 0) << mj_id2name(m, mjOBJ_JOINT, j);
+      if (ours < 0) continue;
+      check(w.pos[ours], d->xanchor + 3 * j, std::string("anchor of ") + mj_id2name(m, mjOBJ_JOINT, j));
+    }
+    // body origins: the root's, or the last joint's node moved back by the joint's anchor
+    for (int b = 1; b < m->nbody; ++b) {
+      const char* name = mj_id2name(m, mjOBJ_BODY, b);
+      if (m->body_jntnum[b] == 0) continue;  // welded to its parent: no skeleton joint of its own
+      const int last = m->body_jntadr[b] + m->body_jntnum[b] - 1;
+      const int node = m->jnt_type[last] == mjJNT_FREE ? 0 : test::joint_index(s, mj_id2name(m, mjOBJ_JOINT, last));
+      EXPECT_GE(node, 0) << name;
+      if (node < 0) continue;
+      Vec3d origin = w.pos[node];
+      if (node != 0) {
+        const Vec3d back = test::mat_apply(w.rot[node], {-m->jnt_pos[3 * last], -m->jnt_pos[3 * last + 1], -m->jnt_pos[3 * last + 2]});
+        origin = {origin[0] + back[0], origin[1] + back[1], origin[2] + back[2]};
+      }
+      check(origin, d->xpos + 3 * b, std::string("body ") + name);
+    }
+    // geoms: the capsule's two ends along the geom's z (capsule, cylinder) or longest axis (box)
+    for (int g = 0; g < m->ngeom; ++g) {
+      const char* gname = mj_id2name(m, mjOBJ_GEOM, g);
+      if (gname == nullptr) continue;
+      const int ours = test::joint_index(s, gname);
+      if (ours < 0) continue;  // not a collider of declash's (mesh, plane, world)
+      const int type = m->geom_type[g];
+      int axis = 2;
+      double half = 0.0;
+      if (type == mjGEOM_CAPSULE || type == mjGEOM_CYLINDER) half = m->geom_size[3 * g + 1];
+      if (type == mjGEOM_BOX) {
+        axis = 0;
+        for (int k = 1; k < 3; ++k)
+          if (m->geom_size[3 * g + k] > m->geom_size[3 * g + axis]) axis = k;
+        half = m->geom_size[3 * g + axis];
+      }
+      const mjtNum* x = d->geom_xpos + 3 * g;
+      const mjtNum* r = d->geom_xmat + 9 * g;
+      const mjtNum a[3] = {x[0] - r[axis] * half, x[1] - r[3 + axis] * half, x[2] - r[6 + axis] * half};
+      const mjtNum b[3] = {x[0] + r[axis] * half, x[1] + r[3 + axis] * half, x[2] + r[6 + axis] * half};
+      // the ends in either order: MuJoCo's fromto z runs from `to` to `from`, declash's :a is `from`
+      const Vec3d ea{a[0], a[1], a[2]};
+      const bool swapped = test::distance(w.pos[ours - 1], ea) > test::distance(w.pos[ours], ea);
+      check(w.pos[swapped ? ours : ours - 1], a, std::string("geom ") + gname + " end a");
+      check(w.pos[swapped ? ours - 1 : ours], b, std::string("geom ") + gname + " end b");
+    }
+  }
+  mj_deleteData(d);
+  return worst;
+}
+
+TEST(RobotMujoco, HandMadeFormsAgreeWithMjKinematics) {
+  for (const std::string compiler : {R"(angle="degree" eulerseq="zyx")", R"(angle="degree" eulerseq="XyZ")", R"(eulerseq="xyz")"}) {
+    std::string text = kForms;
+    text.replace(text.find("%COMPILER%"), 10, compiler);
+    const fs::path file = test_support::unique_temp_path("declash_mujoco_forms", ".xml");
+    std::ofstream(file) << text;
+    const Loaded l = load(file);
+    ASSERT_NE(l.m, nullptr) << l.error;
+    const io::RobotModel robot = io::read_mjcf(file);
+    const double worst = compare(l.m, robot, 50, 11);
+    std::cout << compiler << ": largest difference " << worst << " m\n";
+    mj_deleteModel(l.m);
+    fs::remove(file);
+  }
+}
+
+// a real MJCF (and the files it includes) copied for MuJoCo 2.2.2
+void real_file(const fs::path& file, const std::vector<std::string>& includes) {
+  if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (the real data folder DECLASH_SHARED_DATA is absent)";
+  const fs::path dir = test_support::unique_temp_path("declash_mujoco_" + file.stem().string());
+  fs::create_directories(dir);
+  std::ofstream(dir / file.filename()) << for_mujoco_222(read_text(file));
+  for (const std::string& inc : includes) std::ofstream(dir / inc) << for_mujoco_222(read_text(file.parent_path() / inc));
+  const Loaded l = load(dir / file.filename());
+  fs::remove_all(dir);
+  if (l.m == nullptr) GTEST_SKIP() << "libmujoco " << mj_versionString() << " cannot load (a copy of) " << file << ": " << l.error;
+  const io::RobotModel robot = io::read_mjcf(file);
+  const double worst = compare(l.m, robot, 50, 5);
+  std::cout << file.filename() << ": " << l.m->njnt << " joints, " << l.m->nbody << " bodies, largest difference " << worst << " m\n";
+  mj_deleteModel(l.m);
+}
+
+fs::path robots() { return fs::path(DECLASH_SHARED_DATA) / "robots"; }
+
+TEST(RobotMujoco, UnitreeG1AgreesWithMjKinematics) { real_file(robots() / "g1" / "g1_29dof_rev_1_0.xml", {}); }
+TEST(RobotMujoco, UnitreeH1AgreesWithMjKinematics) { real_file(robots() / "h1" / "h1.xml", {}); }
+TEST(RobotMujoco, MenagerieG1AgreesWithMjKinematics) {
+  real_file(robots() / "g1_menagerie" / "scene_mjx.xml", {"g1_mjx.xml"});
+}
+
+}  // namespace
+}  // namespace declash
