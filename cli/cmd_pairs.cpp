@@ -1,6 +1,7 @@
 // declash pairs: the pair table of a file's skeleton under the chosen shapes and pair rules: every pair,
 // its kind, whether it is tested or why not, and how often it collides in the file (counted with every
-// non-adjacent pair tested, so an excluded pair shows what excluding it hides).
+// non-adjacent pair tested, so an excluded pair shows what excluding it hides). With --model FILE (a URDF or
+// MJCF robot description) and no input: the robot's bodies, collision shapes and pairs, without motion.
 
 #include <oneapi/tbb/global_control.h>
 #include <spdlog/spdlog.h>
@@ -21,6 +22,7 @@
 #include "io/atomic_file.hpp"
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
+#include "io/robot/robot_reader.hpp"
 #include "io/srdf.hpp"
 
 namespace declash::cli {
@@ -32,6 +34,7 @@ struct PairsOptions {
   std::string input;
   std::string json;
   std::string srdf;
+  std::string robot;  // --model: a robot description
   bool all = false;  // also list adjacent pairs
   bool force = false;
 };
@@ -88,8 +91,70 @@ std::string status_text(const Row& r) {
   return s;
 }
 
+// --model without motion: the description's bodies, its geoms as shapes, its notes and its pairs
+void run_robot(PairsOptions& o) {
+  const io::RobotModel robot = io::read_robot(o.robot);
+  const engine::SkeletonSpec& spec = robot.skeleton;
+  const engine::Skeleton skel = engine::build_skeleton(spec, o.run.params);
+  std::ostringstream out;
+  const std::size_t bodies = robot.coordinate_joint.size() + 1;
+  out << "declash pairs: " << o.robot << " (" << (robot.format == io::RobotFormat::urdf ? "URDF" : "MJCF") << " \""
+      << robot.name << "\": " << spec.joint_name.size() << " skeleton joints, " << robot.coordinate_joint.size()
+      << " moving joints)\n";
+  for (const std::string& note : robot.notes) out << "  note: " << note << "\n";
+  out << "  moving joints (motion file order):";
+  for (std::size_t c = 0; c < robot.coordinate_joint.size(); ++c) {
+    const engine::JointDof& d = spec.joint_dof[robot.coordinate_skeleton_joint[c]];
+    char range[96] = "";
+    if (d.limited()) std::snprintf(range, sizeof(range), " [%.4g, %.4g]", double(d.lower), double(d.upper));
+    out << (c % 3 == 0 ? "\n    " : "  ") << robot.coordinate_joint[c] << " (" << engine::dof_type_name(d.type) << range << ")";
+  }
+  out << "\n";
+  char line[512];
+  if (!spec.bone_name.empty()) {
+    std::snprintf(line, sizeof(line), "  %-36s %-28s %10s %10s\n", "shape", "moved by", "radius m", "length m");
+    out << line;
+    for (std::size_t j = bodies; j < spec.joint_name.size(); ++j) {
+      if (spec.bone_name[j].empty()) continue;
+      int body = spec.joint_parent[j];
+      while (body >= static_cast<int>(bodies)) body = spec.joint_parent[body];
+      std::snprintf(line, sizeof(line), "  %-36s %-28s %10.4f %10.4f\n", spec.bone_name[j].c_str(),
+                    spec.joint_name[body].c_str(), double(skel.bone_radius[j]), double(skel.bone_length[j]));
+      out << line;
+    }
+  }
+  // a geom's capsule by the geom's name
+  auto capsule = [&](int bone) {
+    return bone < static_cast<int>(spec.bone_name.size()) && !spec.bone_name[bone].empty() ? spec.bone_name[bone]
+                                                                                          : engine::capsule_name(skel, bone);
+  };
+  std::vector<std::string> tested;
+  for (const engine::JointPair p : skel.sphere_pairs) tested.push_back(engine::sphere_name(skel, p.i) + " ~ " + engine::sphere_name(skel, p.j));
+  for (const engine::BonePair p : skel.capsule_pairs) tested.push_back(capsule(p.m) + " ~ " + capsule(p.n));
+  out << "  " << tested.size() << " pairs tested" << (spec.listed_pairs.empty() ? " (tree adjacency rule)" : " (the description's pair rule)") << ":\n";
+  for (const std::string& t : tested) out << "    " << t << "\n";
+  if (!o.json.empty()) {
+    std::ostringstream j;
+    j << "{\n  \"model\": " << json_text(o.robot) << ",\n  \"pairs\": [\n";
+    for (std::size_t k = 0; k < tested.size(); ++k) j << "    " << json_text(tested[k]) << (k + 1 < tested.size() ? "," : "") << "\n";
+    j << "  ]\n}\n";
+    write_json_output(o.json, j.str());
+  }
+  if (!o.run.quiet) std::fputs(out.str().c_str(), is_standard_output(o.json) ? stderr : stdout);
+}
+
 void run(PairsOptions& o) {
   apply_run_options(o.run);
+  if (!o.robot.empty() && o.input.empty()) {
+    OutputPaths paths(o.force);
+    paths.add_input(o.robot, "--model");
+    paths.add_json_output(o.json);
+    paths.check();
+    run_robot(o);
+    return;
+  }
+  if (o.input.empty()) throw CLI::ValidationError("input", "give a motion dataset, or --model FILE for a robot description's pairs");
+  if (!o.robot.empty()) throw CLI::ValidationError("--model", "shows a robot description's pairs without motion: give no input file with it");
   OutputPaths paths(o.force);
   paths.add_input(o.input, "the input file (the positional argument)");
   paths.add_output(o.srdf, "--srdf");
@@ -211,7 +276,8 @@ void run(PairsOptions& o) {
 void add_pairs_command(CLI::App& app) {
   auto o = std::make_shared<PairsOptions>();
   CLI::App* cmd = app.add_subcommand("pairs", "Print the pair table: every shape pair, tested or why not, and how often it collides");
-  cmd->add_option("input", o->input, "Motion dataset (declash.motion HDF5)")->required();
+  cmd->add_option("input", o->input, "Motion dataset (declash.motion HDF5)");
+  cmd->add_option("--model", o->robot, "A robot description (URDF or MJCF): list its shapes and pairs, without motion");
   cmd->add_option("--json", o->json, "Also write the table as JSON here (-: to standard output)");
   cmd->add_option("--srdf", o->srdf, "Write the excluded pairs as an SRDF (<disable_collisions>), for --pairs");
   cmd->add_flag("--all", o->all, "Also list the adjacent pairs");

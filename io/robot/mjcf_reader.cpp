@@ -72,6 +72,16 @@ class MjcfReader {
     if (bodies_.empty()) throw Error(ErrorKind::bad_data, main.path().string() + ": the <worldbody> has no <body>");
     for (const pugi::xml_node& c : contacts) contact(c);
     dynamic_pairs();
+    // primitives on a few bodies of a mesh-described robot would leave most of it unguarded: the body
+    // tree with the rho rule covers it all
+    std::size_t mesh_only = 0;
+    for (int b : mesh_bodies_) mesh_only += primitive_bodies_.count(b) == 0 ? 1 : 0;
+    if (!geoms_.empty() && mesh_only > primitive_bodies_.size()) {
+      model_.notes.push_back("warning: primitive collision geoms on " + std::to_string(primitive_bodies_.size()) +
+                             " bodies, colliding meshes only on " + std::to_string(mesh_only) + ": the primitives are not used");
+      geoms_.clear();
+      pairs_.clear();
+    }
     notes();
     std::vector<int> coords;
     for (std::size_t b = 1; b < bodies_.size(); ++b)
@@ -449,6 +459,10 @@ class MjcfReader {
     if (type == "mesh" || type == "plane" || type == "ellipsoid" || type == "hfield" || type == "sdf") {
       info.skipped = type;
       ++ignored_[type];
+      // a mesh that collides (not a visual): its body is described by meshes
+      if (integer(get(g, cls, "contype"), "contype") != 0 || integer(get(g, cls, "conaffinity"), "conaffinity") != 0 ||
+          pair_names_.count(name) > 0)
+        mesh_bodies_.insert(mj_body);
       geom_info_[name] = info;
       return;
     }
@@ -506,6 +520,7 @@ class MjcfReader {
       }
     }
     if (type == "cylinder") ++cylinders_;
+    primitive_bodies_.insert(mj_body);
     info.geom = static_cast<int>(geoms_.size());
     geom_info_[name] = info;
     geoms_.push_back(out);
@@ -609,6 +624,7 @@ class MjcfReader {
   std::set<std::pair<int, int>> listed_;
   std::vector<RobotGeomPair> pairs_;
   std::map<std::string, int> ignored_;
+  std::set<int> mesh_bodies_, primitive_bodies_;  // MuJoCo bodies with colliding meshes, with primitives
   int no_contact_ = 0, cylinders_ = 0, boxes_ = 0, other_trees_ = 0;
 };
 

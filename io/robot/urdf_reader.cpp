@@ -36,6 +36,14 @@ class UrdfReader {
     const int root = find_root(robot);
     walk(root);
     pairs();
+    // primitives on a few links of a mesh-described robot (the G1 URDF's foot spheres and shoulder
+    // cylinders) would leave most of it unguarded: the link tree with the rho rule covers it all
+    if (!geoms_.empty() && mesh_only_links_ > primitive_links_) {
+      model_.notes.push_back("warning: primitive collision geoms on " + std::to_string(primitive_links_) + " links, meshes only on " +
+                             std::to_string(mesh_only_links_) + ": the primitives are not used");
+      geoms_.clear();
+      pairs_.clear();
+    }
     if (meshes_ > 0)
       model_.notes.push_back(std::to_string(meshes_) +
                              " mesh collision geoms ignored (declash collides primitives only; mesh files are not opened)");
@@ -194,6 +202,8 @@ class UrdfReader {
 
   void collisions(int l, int b, const Pose& body_from_link) {
     int k = 0;
+    const int meshes_before = meshes_;
+    const std::size_t geoms_before = geoms_.size();
     for (const pugi::xml_node c : links_[l].children("collision")) {
       const std::string index_name = link_name(l) + "_geom" + std::to_string(k++);
       const pugi::xml_node geometry = c.child("geometry");
@@ -233,6 +243,8 @@ class UrdfReader {
       g.name = name;
       geoms_.push_back(g);
     }
+    if (geoms_.size() > geoms_before) ++primitive_links_;
+    else if (meshes_ > meshes_before) ++mesh_only_links_;
   }
 
   // URDF has no pair rule of its own: every pair of geoms on bodies that are neither one nor parent and child
@@ -270,6 +282,8 @@ class UrdfReader {
   std::set<std::string> geom_names_;
   std::vector<RobotGeomPair> pairs_;
   int meshes_ = 0;
+  int primitive_links_ = 0;  // links with a primitive collision geom
+  int mesh_only_links_ = 0;  // links whose collision geometry is meshes only
   int cylinders_ = 0;
 };
 

@@ -5,7 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DECLASH_BUILD_FUZZERS needs clang (CC=clang CXX=clang++)")
 endif()
 
-foreach(target fuzz_bvh fuzz_hdf5 fuzz_npz)
+foreach(target fuzz_bvh fuzz_hdf5 fuzz_npz fuzz_urdf fuzz_mjcf)
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_link_libraries(${target} PRIVATE declash_io declash_warnings)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

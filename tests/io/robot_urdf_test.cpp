@@ -8,12 +8,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include <filesystem>
+#include <fstream>
+
 #include "io/error.hpp"
+#include "io/robot/robot_reader.hpp"
 #include "tests/io/robot_fk.hpp"
+#include "tests/support/temp_path.hpp"
 
 namespace declash::io {
 namespace {
 
+namespace fs = std::filesystem;
 using test::Mat3;
 using test::Vec3d;
 
@@ -150,6 +156,34 @@ TEST(RobotUrdf, MeshOnlyFallsBackToTheLinkTreeWithAWarning) {
   EXPECT_TRUE(m.skeleton.joint_collides.empty());
   EXPECT_TRUE(m.skeleton.listed_pairs.empty());
   EXPECT_TRUE(std::any_of(m.notes.begin(), m.notes.end(), [](const std::string& n) { return n.rfind("warning", 0) == 0; }));
+}
+
+TEST(RobotUrdf, PrimitivesOnAFewLinksOfAMeshRobotAreNotUsed) {
+  // as the G1 URDF: primitives on one link, meshes only on two
+  const char* text = R"(<robot name="r">
+    <link name="a"><collision><geometry><mesh filename="a.stl"/></geometry></collision></link>
+    <link name="b"><collision><geometry><mesh filename="b.stl"/></geometry></collision></link>
+    <link name="c"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/></joint>
+    <joint name="k" type="revolute"><parent link="b"/><child link="c"/><limit lower="-1" upper="1"/></joint></robot>)";
+  const RobotModel m = read_urdf_text(text, "r.urdf");
+  EXPECT_EQ(m.skeleton.joint_name.size(), 3u);
+  EXPECT_TRUE(m.skeleton.listed_pairs.empty());
+  EXPECT_TRUE(m.skeleton.bone_collides.empty());
+  EXPECT_TRUE(std::any_of(m.notes.begin(), m.notes.end(), [](const std::string& n) {
+    return n.find("primitive collision geoms on 1 links, meshes only on 2") != std::string::npos;
+  }));
+}
+
+TEST(RobotUrdf, ReadRobotTellsTheFormatsApartByTheirRoot) {
+  const fs::path file = test_support::unique_temp_path("declash_robot_dispatch", ".xml");
+  std::ofstream(file) << kArm;
+  EXPECT_EQ(read_robot(file).format, RobotFormat::urdf);  // a URDF, whatever its extension
+  std::ofstream(file) << "<mujoco><worldbody><body name=\"b\"/></worldbody></mujoco>";
+  EXPECT_EQ(read_robot(file).format, RobotFormat::mjcf);
+  std::ofstream(file) << "<sdf/>";
+  EXPECT_THROW((void)read_robot(file), Error);
+  fs::remove(file);
 }
 
 // the message of the io::Error `text` raises, or "" when it loads

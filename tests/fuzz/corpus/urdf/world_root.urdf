@@ -1,0 +1,4 @@
+<robot name="r"><link name="world"/><link name="pelvis"><collision><origin xyz="0 0 0.1" rpy="0 0 0"/><geometry><capsule radius="0.1" length="0.3"/></geometry></collision></link><link name="leg"><collision name="shin"><geometry><cylinder radius="0.05" length="0.4"/></geometry></collision></link><link name="foot"><collision><geometry><box size="0.2 0.1 0.05"/></geometry></collision></link>
+<joint name="float" type="floating"><origin xyz="0 0 1"/><parent link="world"/><child link="pelvis"/></joint>
+<joint name="hip" type="revolute"><origin xyz="0 0.1 -0.2" rpy="0.1 0 0"/><parent link="pelvis"/><child link="leg"/><axis xyz="0 1 0"/><limit lower="-1" upper="1"/></joint>
+<joint name="ankle" type="prismatic"><origin xyz="0 0 -0.4"/><parent link="leg"/><child link="foot"/><limit lower="-0.1" upper="0.1"/></joint></robot>
