@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -223,5 +224,106 @@ TEST(RobotMujoco, MenagerieG1AgreesWithMjKinematics) {
   real_file(robots() / "g1_menagerie" / "scene_mjx.xml", {"g1_mjx.xml"});
 }
 
+
+// closest distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection 5.1.9)
+double segment_distance(const Vec3d& p1, const Vec3d& q1, const Vec3d& p2, const Vec3d& q2) {
+  auto sub = [](const Vec3d& a, const Vec3d& b) { return Vec3d{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  const Vec3d d1 = sub(q1, p1), d2 = sub(q2, p2), r = sub(p1, p2);
+  const double a = dot(d1, d1), e = dot(d2, d2), f = dot(d2, r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-15 && e <= 1e-15) {
+    s = t = 0.0;
+  } else if (a <= 1e-15) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = dot(d1, r);
+    if (e <= 1e-15) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = dot(d1, d2), denom = a * e - b * b;
+      s = denom > 1e-15 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) t = 0.0, s = std::clamp(-c / a, 0.0, 1.0);
+      else if (t > 1.0) t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
+    }
+  }
+  const Vec3d c1{p1[0] + d1[0] * s, p1[1] + d1[1] * s, p1[2] + d1[2] * s};
+  const Vec3d c2{p2[0] + d2[0] * t, p2[1] + d2[1] * t, p2[2] + d2[2] * t};
+  return test::distance(c1, c2);
+}
+
+// MuJoCo's mj_collision on the Menagerie G1's robot-robot <pair>s against declash's capsules on random
+// configurations: capsule and sphere pairs are flagged alike and MuJoCo's contact distance equals the
+// capsule distance; a pair with a box (declash: its bounding capsule) is flagged whenever MuJoCo flags it.
+TEST(RobotMujoco, MenagerieG1PairsAgreeWithMjCollision) {
+  const fs::path file = robots() / "g1_menagerie" / "scene_mjx.xml";
+  if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (the real data folder DECLASH_SHARED_DATA is absent)";
+  const fs::path dir = test_support::unique_temp_path("declash_mujoco_pairs");
+  fs::create_directories(dir);
+  std::ofstream(dir / "scene_mjx.xml") << for_mujoco_222(read_text(file));
+  std::ofstream(dir / "g1_mjx.xml") << for_mujoco_222(read_text(file.parent_path() / "g1_mjx.xml"));
+  const Loaded l = load(dir / "scene_mjx.xml");
+  fs::remove_all(dir);
+  ASSERT_NE(l.m, nullptr) << l.error;
+  const mjModel* m = l.m;
+  const io::RobotModel robot = io::read_mjcf(file);
+  const engine::SkeletonSpec& s = robot.skeleton;
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int flagged = 0, agreed = 0, box_pairs = 0, tested = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    mju_copy(d->qpos, m->qpos0, m->nq);
+    std::map<std::string, double> angle;
+    for (int j = 0; j < m->njnt; ++j)
+      if (m->jnt_type[j] == mjJNT_HINGE) {
+        const double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
+        d->qpos[m->jnt_qposadr[j]] = angle[mj_id2name(m, mjOBJ_JOINT, j)] = lo + (hi - lo) * unit(rng);
+      }
+    const Vec3d root{d->qpos[0], d->qpos[1], d->qpos[2]};
+    mj_kinematics(m, d);
+    mj_collision(m, d);
+    const test::WorldPose w = test::robot_fk(s, angle, root, test::mat_from_quat(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]));
+    for (const auto& pair : s.listed_pairs) {
+      const int g1 = mj_name2id(m, mjOBJ_GEOM, pair.a.c_str()), g2 = mj_name2id(m, mjOBJ_GEOM, pair.b.c_str());
+      ASSERT_GE(g1, 0);
+      ASSERT_GE(g2, 0);
+      double mujoco = 1e9;  // the deepest contact MuJoCo found for the pair
+      for (int c = 0; c < d->ncon; ++c)
+        if ((d->contact[c].geom1 == g1 && d->contact[c].geom2 == g2) || (d->contact[c].geom1 == g2 && d->contact[c].geom2 == g1))
+          mujoco = std::min(mujoco, d->contact[c].dist);
+      const int a = test::joint_index(s, pair.a), b = test::joint_index(s, pair.b);
+      const double ours = segment_distance(w.pos[a - 1], w.pos[a], w.pos[b - 1], w.pos[b]) - double(s.bone_radius[a]) - double(s.bone_radius[b]);
+      const bool box = m->geom_type[g1] == mjGEOM_BOX || m->geom_type[g2] == mjGEOM_BOX;
+      const bool mujoco_flags = mujoco < 0.0;
+      ++tested;
+      if (box) {
+        ++box_pairs;
+        if (mujoco_flags) {
+          EXPECT_LT(ours, 0.0) << pair.a << " ~ " << pair.b << " trial " << trial << ": MuJoCo " << mujoco;
+        }
+        continue;
+      }
+      flagged += mujoco_flags ? 1 : 0;
+      // no contact within 1e-9 of touching either way is a tie, not a disagreement
+      if (std::abs(ours) > 1e-9) {
+        EXPECT_EQ(ours < 0.0, mujoco_flags) << pair.a << " ~ " << pair.b << " trial " << trial << ": ours " << ours << ", MuJoCo " << mujoco;
+        agreed += (ours < 0.0) == mujoco_flags ? 1 : 0;
+      }
+      if (mujoco_flags) {
+        worst = std::max(worst, std::abs(ours - mujoco));
+        EXPECT_NEAR(ours, mujoco, 1e-6) << pair.a << " ~ " << pair.b << " trial " << trial;
+      }
+    }
+  }
+  std::cout << "mj_collision on " << s.listed_pairs.size() << " pairs x 300 configurations: " << tested << " tests, " << flagged
+            << " capsule/sphere collisions flagged by MuJoCo, " << agreed << " agree, largest distance difference " << worst
+            << " m; " << box_pairs << " box pair tests (conservative)\n";
+  EXPECT_GT(flagged, 10);
+  mj_deleteData(d);
+  mj_deleteModel(l.m);
+}
 }  // namespace
 }  // namespace declash
