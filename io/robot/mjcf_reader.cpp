@@ -145,7 +145,8 @@ class MjcfReader {
       s.fail(n, "coordinate=\"" + std::string(a.value()) + "\": only local coordinates are supported");
   }
 
-  void read_default(const pugi::xml_node& d, const std::string& parent, bool top) {
+  void read_default(const pugi::xml_node& d, const std::string& parent, bool top, int depth = 0) {
+    if (depth > kMaxDepth) src(d).fail(d, "default classes nest deeper than " + std::to_string(kMaxDepth));
     std::string name = d.attribute("class").value();
     if (name.empty()) {
       if (!top) src(d).fail(d, "a nested <default> needs a class attribute");
@@ -158,7 +159,7 @@ class MjcfReader {
     }
     defined_.insert(name);
     for_children(d, 0, [&](const pugi::xml_node& n) {
-      if (std::string(n.name()) == "default") read_default(n, name, false);
+      if (std::string(n.name()) == "default") read_default(n, name, false, depth + 1);
       else classes_[name].element[n.name()].push_back(n);
     });
   }
