@@ -12,3 +12,18 @@ add_executable(declash ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(declash PRIVATE declash_cli declash_warnings)
 target_compile_definitions(declash PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
+
+# repair --mpi (cli/mpi_run.cpp): one part per MPI rank, rank 0 merges. Built when OpenMPI is found
+# (Debian libopenmpi-dev); without it --mpi is a usage error naming the missing build.
+option(DECLASH_MPI "Build repair --mpi with MPI (OpenMPI) when it is found" ON)
+set(DECLASH_HAVE_MPI 0)
+if(DECLASH_MPI)
+  find_package(MPI COMPONENTS C QUIET)
+  if(MPI_C_FOUND)
+    set(DECLASH_HAVE_MPI 1)
+    target_link_libraries(declash_cli PRIVATE MPI::MPI_C)
+  else()
+    message(STATUS "MPI not found: repair --mpi is not built (install libopenmpi-dev)")
+  endif()
+endif()
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/mpi_run.cpp APPEND PROPERTY COMPILE_DEFINITIONS DECLASH_HAVE_MPI=${DECLASH_HAVE_MPI})

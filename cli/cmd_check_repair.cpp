@@ -1,11 +1,13 @@
 // declash check / declash repair: the engine over a whole HDF5 file through the oneTBB pipeline.
 
 #include <cstdio>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/common_options.hpp"
 #include "cli/file_run.hpp"
 #include "cli/model_options.hpp"
+#include "cli/mpi_run.hpp"
 #include "cli/output_paths.hpp"
 #include "cli/progress.hpp"
 #include "cli/report.hpp"
@@ -21,6 +23,8 @@ struct CheckRepairOptions {
   std::string json;
   bool force = false;
   bool exit_code = false;  // check: exit 1 when any frame collides
+  std::string part;        // --part K/N, auto or auto/N
+  bool mpi = false;        // repair --mpi: one part per MPI rank, rank 0 merges (cli/mpi_run.hpp)
 };
 
 void run(CheckRepairOptions& o, bool repair) {
@@ -35,10 +39,27 @@ void run(CheckRepairOptions& o, bool repair) {
   request.force = o.force;
   request.run = o.run;
   request.model = o.model;
+  request.part = parse_part(o.part);
+  if (request.part.given() && !repair && o.output.empty())
+    throw CLI::ValidationError("--part", request.part.from + ": a check part is written with --frames-out, which merge joins");
   request.progress = [&](std::int64_t done, std::int64_t total) { progress.update(done, total); };
   request.frames_computed = [&](std::int64_t frames) { progress.computed(frames); };
-  const engine::RunSummary summary = run_file(request);
-  progress.finish();
+  engine::RunSummary summary;
+  if (o.mpi) {
+    if (request.part.given()) throw CLI::ValidationError("--mpi", "each MPI rank computes its own part: drop --part");
+    OutputPaths paths(o.force);  // every rank sees the same files: refuse before any rank computes
+    paths.add_input(o.input, "the input file (the positional argument)");
+    paths.add_output(o.output, "-o");
+    paths.add_json_output(o.json);
+    paths.check();
+    std::optional<MergeResult> merged = run_repair_over_mpi(request);
+    progress.finish();
+    if (!merged) return;  // not rank 0
+    summary = std::move(merged->summary);
+  } else {
+    summary = run_file(request);
+    progress.finish();
+  }
 
   const ReportContext context{verb, o.input, o.output};
   if (!o.json.empty()) write_json_output(o.json, format_json_summary(summary, context));
@@ -59,6 +80,9 @@ void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   add_shape_options(*cmd, o.model, o.run.checks);
   add_repair_options(*cmd, o.run, !repair);
   add_logging_options(*cmd, o.run);
+  cmd->add_option("--part", o.part,
+                  "Compute part K of N only (whole clips, balanced by frames) and write a part file for declash merge; "
+                  "auto: from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (auto/N gives the count)");
 }
 
 }  // namespace
@@ -78,6 +102,8 @@ void add_repair_command(CLI::App& app) {
   add_common(cmd, *options, true);
   cmd->add_option("-o,--output", options->output, "Repaired dataset (written to a temporary, renamed when complete)")
       ->required();
+  cmd->add_flag("--mpi", options->mpi,
+                "Under mpirun -n N: each rank repairs one part, rank 0 merges them into the output (OpenMPI builds)");
   cmd->callback([options] { run(*options, true); });
 }
 

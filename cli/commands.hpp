@@ -18,5 +18,6 @@ void add_report_command(CLI::App& app);
 void add_import_smpl_command(CLI::App& import);
 void add_export_smpl_command(CLI::App& exp);
 void add_pairs_command(CLI::App& app);
+void add_merge_command(CLI::App& app);
 
 }  // namespace declash::cli

@@ -3,13 +3,19 @@
 #include <oneapi/tbb/global_control.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 #include <new>
 
 #include "cli/output_paths.hpp"
+#include "engine/pipeline/input_checksum.hpp"
+#include "engine/pipeline/part_range.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
+#include "io/hdf5_parts.hpp"
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
@@ -47,14 +53,34 @@ engine::RunSummary run_file(const FileRun& o) {
   write_options.input_name = std::filesystem::path(o.input).filename().string();
   write_options.shapes = model.custom ? &model.skeleton : nullptr;
   write_options.provenance_text = model.provenance;
+  const engine::MotionHeader& header = reader.header();
+  engine::PartRange part{0, 1, 0, static_cast<std::int64_t>(header.clips.size()), 0, header.num_frames};
+  if (o.part.given()) {
+    if (o.output.empty()) throw CLI::ValidationError("--part", o.part.from + ": a part needs an output file to merge");
+    if (static_cast<std::size_t>(o.part.count) > std::max<std::size_t>(1, header.clips.size()))
+      throw CLI::ValidationError("--part", o.part.from + ": " + o.input + " has " + std::to_string(header.clips.size()) +
+                                               " clips, and a part is whole clips: split it into at most that many parts");
+    part = engine::part_range(header, o.part.index, o.part.count);
+    engine::InputChecksum skeleton;
+    skeleton.add_skeleton(header);
+    for (auto& attribute : io::part_provenance(part, header, io::input_fingerprint(reader), skeleton.skeleton_hash()))
+      write_options.provenance_text.push_back(std::move(attribute));
+    write_options.frame_begin = part.frame_begin;
+    write_options.frame_end = part.frame_end;
+  }
   std::unique_ptr<engine::FrameSink> sink;
-  if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
+  if (o.part.given())
+    sink = std::make_unique<io::PartSink>(std::make_unique<io::Hdf5Writer>(o.output, reader, write_options), o.output,
+                                          part.frame_begin, part.frames());
+  else if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
   else sink = std::make_unique<NullSink>();
 
-  const engine::MotionHeader& header = reader.header();
   spdlog::info("{} {}: {} frames, {} clips, {} joints{}", o.repair ? "repair" : "check", o.input, header.num_frames,
                header.clips.size(), header.num_joints(),
                o.repair ? std::string(", method ") + engine::method_name(run.params.method) : std::string());
+  if (o.part.given())
+    spdlog::info("part {} ({}): clips [{}, {}), frames [{}, {}), {} frames", o.part.label(), o.part.from, part.clip_begin,
+                 part.clip_end, part.frame_begin, part.frame_end, part.frames());
   engine::PipelineOptions pipeline;
   pipeline.repair = o.repair;
   pipeline.threads = o.run.threads;
@@ -64,8 +90,10 @@ engine::RunSummary run_file(const FileRun& o) {
   pipeline.pair_rules = model.rules;
   pipeline.progress = o.progress;
   pipeline.frames_computed = o.frames_computed;
+  pipeline.frame_begin = part.frame_begin;
+  pipeline.frame_end = part.frame_end;
   // the total, so that computed frames show before a shard is written
-  if (o.progress) o.progress(0, header.num_frames);
+  if (o.progress) o.progress(0, part.frames());
 
   const auto start = std::chrono::steady_clock::now();
   // TBB's workers are joined when the run is over, before the reader they read through is destroyed:

@@ -9,6 +9,7 @@
 
 #include "cli/common_options.hpp"
 #include "cli/model_options.hpp"
+#include "cli/part_option.hpp"
 #include "engine/pipeline/run_summary.hpp"
 
 namespace declash::cli {
@@ -25,6 +26,8 @@ struct FileRun {
   std::function<void(std::int64_t, std::int64_t)> progress;
   // frames just computed, from the worker threads, concurrently (see engine::PipelineOptions)
   std::function<void(std::int64_t)> frames_computed;
+  // --part: this run computes one part of a split run and writes a part file (io/hdf5_parts.hpp)
+  PartChoice part;
 };
 
 // Checks every output path against the inputs and each other, preflights the input (io/hdf5_preflight.hpp),

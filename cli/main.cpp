@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   add_compare_command(app);
   add_report_command(app);
   add_pairs_command(app);
+  add_merge_command(app);
   add_exit_codes_to_help(app);
 
   if (const auto message = unknown_command_message(app, argc, argv)) {

@@ -74,6 +74,8 @@ struct Hdf5Writer::Impl {
   QuatOrder quat_order = QuatOrder::xyzw;
   FrameLayout layout;  // of /frames, and of the per-frame statistics
   const Hdf5Reader::Impl* input = nullptr;  // during the derived constructor only
+  hid_t copy_source = -1;                   // or the file it copies from (declash merge: a part file)
+  Handle reread_file;                       // the file unchanged float64 values are reread from, when not the input
   std::string input_path;                   // the derived file's input, for provenance
 
   Handle file;
@@ -270,7 +272,7 @@ void Hdf5Writer::Impl::write_shapes(const engine::SkeletonSpec& shapes) {
 
 // everything of the input but the regenerated roots, then /frames with the input's storage settings
 void Hdf5Writer::Impl::write_derived_layout() {
-  const hid_t source = input->file.get();
+  const hid_t source = input != nullptr ? input->file.get() : copy_source;
   h5::copy_attributes(source, file.get(), where("/"));
   for (const std::string& name : h5::link_names(source, where("/")))
     if (!is_regenerated(name)) h5::copy_link(source, file.get(), name, where("/" + name));
@@ -297,8 +299,13 @@ void Hdf5Writer::Impl::write_derived_layout() {
                                 input_path + ":" + object, "cannot open");
     return out;
   };
-  rotation = recreate(input->rotation.get(), "local_rotation", stored_rotation);
-  translation = recreate(input->translation.get(), "root_translation", stored_translation);
+  const Handle copied_rotation = input != nullptr ? Handle() : h5::check_handle(
+      H5Dopen2(source_frames.get(), "local_rotation", H5P_DEFAULT), ErrorKind::bad_data, input_path + ":/frames/local_rotation", "cannot open");
+  const Handle copied_translation = input != nullptr ? Handle() : h5::check_handle(
+      H5Dopen2(source_frames.get(), "root_translation", H5P_DEFAULT), ErrorKind::bad_data, input_path + ":/frames/root_translation", "cannot open");
+  rotation = recreate(input != nullptr ? input->rotation.get() : copied_rotation.get(), "local_rotation", stored_rotation);
+  translation = recreate(input != nullptr ? input->translation.get() : copied_translation.get(), "root_translation",
+                         stored_translation);
   // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
     if (name != "local_rotation" && name != "root_translation")
@@ -490,6 +497,7 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
 
 void Hdf5Writer::Impl::close_all() {
   for (Handle& column : stat_columns) column.reset();
+  reread_file.reset();
   rotation.reset();
   translation.reset();
   stored_rotation.reset();
@@ -539,6 +547,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
     }
     impl.input = nullptr;
     if (impl.writes_stats()) impl.create_stat_columns();
+    impl.next_frame = options.frame_begin;
   } catch (const Error& e) {
     impl.abandon();
     // a copy that fails without a failed write comes from a corrupt input, not from the output
@@ -547,6 +556,34 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
         message.find("too large") == std::string::npos)
       throw Error(ErrorKind::bad_data, impl.input_path + ": cannot copy its objects (corrupt file?): " + message);
     throw;
+  } catch (...) {
+    impl.abandon();
+    throw;
+  }
+}
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_from, const engine::MotionHeader& header,
+                       const FrameLayout& layout, QuatOrder quat_order, const WriteOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  const h5::LibraryScope library;
+  Impl& impl = *impl_;
+  DECLASH_ASSERT(options.mode != WriteMode::frames);
+  impl.path = path;
+  impl.options = options;
+  impl.header = header;
+  impl.layout = layout;
+  impl.quat_order = quat_order;
+  impl.input_path = copy_from;
+  try {
+    const Handle source = h5::check_handle(H5Fopen(copy_from.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
+                                           ErrorKind::missing_input, copy_from, "cannot open");
+    impl.create_file();
+    impl.copy_source = source.get();
+    impl.write_derived_layout();
+    impl.copy_source = -1;
+    impl.reread_file.reset();
+    impl.create_stat_columns();
+    impl.next_frame = options.frame_begin;
   } catch (...) {
     impl.abandon();
     throw;
@@ -641,12 +678,40 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
 
 std::int64_t Hdf5Writer::file_id() const { return impl_->file.get(); }
 
+bool Hdf5Writer::rereads_unchanged_frames() const {
+  return impl_->stored_rotation.valid() || impl_->stored_translation.valid();
+}
+
+void Hdf5Writer::reread_unchanged_frames_from(const std::string& source) {
+  const h5::LibraryScope library;
+  Impl& impl = *impl_;
+  if (!rereads_unchanged_frames() || source == impl.input_path) return;
+  impl.input_path = source;
+  impl.stored_rotation.reset();
+  impl.stored_translation.reset();
+  impl.reread_file = h5::check_handle(H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::missing_input,
+                                      source, "cannot open");
+  auto reopen = [&](Handle& stored, const char* name) {
+    const std::string object = std::string("/frames/") + name;
+    const Handle dataset = h5::check_handle(H5Dopen2(impl.reread_file.get(), object.c_str(), H5P_DEFAULT),
+                                            ErrorKind::bad_data, impl.input_path + ":" + object, "cannot open");
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, impl.input_path + ":" + object,
+                                         "cannot read the type");
+    if (H5Tget_size(type.get()) > sizeof(float)) stored = h5::check_handle(H5Dopen2(impl.reread_file.get(), object.c_str(), H5P_DEFAULT),
+                                                        ErrorKind::bad_data, impl.input_path + ":" + object, "cannot open");
+  };
+  reopen(impl.stored_rotation, "local_rotation");
+  reopen(impl.stored_translation, "root_translation");
+}
+
 void Hdf5Writer::finish(const engine::RunSummary& summary) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
-  DECLASH_ASSERT(!impl.finished && impl.next_frame == impl.header.num_frames);
+  DECLASH_ASSERT(!impl.finished &&
+                 impl.next_frame == (impl.options.frame_end < 0 ? impl.header.num_frames : impl.options.frame_end));
   impl.stored_rotation.reset();  // every frame is written: the input is no longer read
   impl.stored_translation.reset();
+  impl.reread_file.reset();
   if (impl.writes_stats()) {
     impl.write_statistics(summary);
     impl.write_provenance(&summary);

@@ -38,6 +38,10 @@ struct WriteOptions {
   const engine::SkeletonSpec* shapes = nullptr;
   // further /provenance string attributes (name, text): the shapes and pair rules a run used
   std::vector<std::pair<std::string, std::string>> provenance_text;
+  // a part of a split run writes frames [frame_begin, frame_end) only (-1: to the last); the datasets keep
+  // the whole input's extent, and unwritten chunks are never allocated
+  std::int64_t frame_begin = 0;
+  std::int64_t frame_end = -1;
 };
 
 class Hdf5Writer final : public engine::FrameSink {
@@ -48,6 +52,11 @@ class Hdf5Writer final : public engine::FrameSink {
   // /masks and /provenance is copied as it is; /frames keeps the input's quaternion order, chunking and
   // filters (options.quat_order and options.layout are ignored).
   Hdf5Writer(const std::string& path, const Hdf5Reader& input, const WriteOptions& options);
+  // A derived file (repaired or stats_only) copied from the file at copy_from as from an input, without
+  // opening it as one: what declash merge writes from a part file (whose frame datasets are sparse, and
+  // absent for a check part). header, layout and quat_order are the part's (its /frames plist is copied).
+  Hdf5Writer(const std::string& path, const std::string& copy_from, const engine::MotionHeader& header,
+             const FrameLayout& layout, QuatOrder quat_order, const WriteOptions& options);
   ~Hdf5Writer() override;
   Hdf5Writer(const Hdf5Writer&) = delete;
   Hdf5Writer& operator=(const Hdf5Writer&) = delete;
@@ -57,6 +66,10 @@ class Hdf5Writer final : public engine::FrameSink {
   // The file being written, for objects a command adds beside the frames (import smpl's /source),
   // between construction and finish(); the caller holds an h5::LibraryScope while it uses it.
   std::int64_t file_id() const;
+  // A derived file of float64 frames rereads the values a run left unchanged from its input; merge
+  // points that reread at the part file that holds the frames written next.
+  void reread_unchanged_frames_from(const std::string& source);
+  bool rereads_unchanged_frames() const;
 
  private:
   struct Impl;

@@ -11,6 +11,7 @@ packages=(
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-pytest
   nlohmann-json3-dev libpugixml-dev
+  libopenmpi-dev openmpi-bin
 )
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi

@@ -33,6 +33,12 @@ class FrameSink {
   virtual ~FrameSink() = default;
   // Frames [block.begin, block.begin + block.count) and their stats, in order, each exactly once.
   virtual void write(const FrameBlock& block, std::span<const FrameStats> stats) = 0;
+  // After each write: InputChecksum::frame_hash of each of the same frames as read (before any repair),
+  // for a sink that records them (a part file, so that merge can recompute the whole input's checksum).
+  virtual void input_hashes(std::int64_t begin, std::span<const std::uint64_t> hashes) {
+    (void)begin;
+    (void)hashes;
+  }
   // Called once after the last write with everything the statistics need; the sink commits here
   // (for a file: write statistics, close, rename the temporary into place).
   virtual void finish(const RunSummary& summary) = 0;

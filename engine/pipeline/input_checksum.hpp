@@ -128,6 +128,11 @@ class InputChecksum {
                           block.root_translation.data() + (skip + f) * 3);
   }
 
+  // The skeleton part alone, recorded by a part of a split run and restored by merge (whose part files
+  // may carry the run's shapes instead of the input's radii).
+  std::uint64_t skeleton_hash() const { return skeleton_; }
+  void set_skeleton_hash(std::uint64_t hash) { skeleton_ = hash; }
+
   // Frame hashes must arrive in frame order, each frame once.
   void add_frame_hash(std::uint64_t hash) { frames_.add_bytes(&hash, sizeof hash); }
 

@@ -39,7 +39,9 @@ struct ShardSlot {
   std::atomic<bool> in_use{false};
 };
 
-void accumulate(ClipSummary& sum, const FrameStats& s) {
+}  // namespace
+
+void accumulate_frame(ClipSummary& sum, const FrameStats& s) {
   ++sum.frames;
   if (s.before.total > 0.0f) {
     ++sum.colliding_before;
@@ -54,6 +56,8 @@ void accumulate(ClipSummary& sum, const FrameStats& s) {
   sum.max_penetration_before = std::max(sum.max_penetration_before, s.before.penetration);
   sum.max_penetration_after = std::max(sum.max_penetration_after, s.after.penetration);
 }
+
+namespace {
 
 class ShardRunner {
  public:
@@ -222,7 +226,10 @@ namespace {
 
 RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& params, const PipelineOptions& options) {
   const MotionHeader& header = source.header();
-  const std::int64_t total_frames = header.num_frames;
+  const std::int64_t first_frame = std::clamp<std::int64_t>(options.frame_begin, 0, header.num_frames);
+  const std::int64_t end_frame = options.frame_end < 0 ? header.num_frames
+                                                       : std::clamp(options.frame_end, first_frame, header.num_frames);
+  const std::int64_t total_frames = end_frame - first_frame;
   const std::int64_t chunk = std::max<std::int64_t>(1, source.chunk_frames());
   const std::int64_t shard = std::max<std::int64_t>(1, (options.shard_frames + chunk - 1) / chunk) * chunk;
 
@@ -276,22 +283,22 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
   InputChecksum checksum;
   checksum.add_skeleton(header);
   ClipSegments segments(header);
-  std::int64_t next = 0;
+  std::int64_t next = first_frame;
   std::int64_t issued = 0;
   std::int64_t done = 0;
 
   auto read_stage = [&](tbb::flow_control& fc) -> ShardSlot* {
-    if (next >= total_frames) {
+    if (next >= end_frame) {
       fc.stop();
       return nullptr;
     }
     ShardSlot& slot = *pool[static_cast<std::size_t>(issued++ % tokens)];
     DECLASH_ASSERT(!slot.in_use.exchange(true));
     slot.begin = next;
-    slot.count = std::min(shard, total_frames - next);
+    slot.count = std::min((next / shard + 1) * shard, end_frame) - next;  // on the whole run's shard grid
     next += slot.count;
     const std::int64_t read_begin = std::max<std::int64_t>(0, slot.begin - context);
-    const std::int64_t read_end = std::min(total_frames, slot.begin + slot.count + context);
+    const std::int64_t read_end = std::min(header.num_frames, slot.begin + slot.count + context);
     source.start_read(read_begin, read_end - read_begin, slot.frames);
     slot.frames.begin = read_begin;
     return &slot;
@@ -309,12 +316,13 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     const std::vector<FrameStats>& stats = cut ? slot->core_stats : slot->stats;
     check_written_frames(block, stats, params);
     sink.write(block, stats);
+    sink.input_hashes(slot->begin, slot->frame_hash);
     for (const std::uint64_t h : slot->frame_hash) checksum.add_frame_hash(h);
     segments.for_each(slot->begin, slot->count, [&](std::int64_t first, std::int64_t n, int clip) {
       for (std::int64_t f = first; f < first + n; ++f) {
         const FrameStats& s = stats[static_cast<std::size_t>(f - slot->begin)];
-        if (clip >= 0) accumulate(summary.clips[static_cast<std::size_t>(clip)], s);
-        accumulate(summary.total, s);
+        if (clip >= 0) accumulate_frame(summary.clips[static_cast<std::size_t>(clip)], s);
+        accumulate_frame(summary.total, s);
       }
     });
     for (std::size_t k = 0; k < pairs; ++k) {

@@ -31,6 +31,10 @@ struct PipelineOptions {
   // (null: the source's own, or the rho rule), and the pair rules (engine/pair_rules.hpp)
   const SkeletonSpec* shapes = nullptr;
   PairRules pair_rules;
+  // frames [frame_begin, frame_end) only (-1: to the last), for one part of a split run
+  // (engine/pipeline/part_range.hpp); shards keep the whole run's grid, so writes stay chunk-aligned
+  std::int64_t frame_begin = 0;
+  std::int64_t frame_end = -1;
 };
 
 // Runs the whole dataset from source to sink and returns what it found; sink.finish() has been called
@@ -42,6 +46,10 @@ RunSummary run_pipeline(FrameSource& source, FrameSink& sink, const Params& para
 // skeleton's pair tables so that pair indices mean the same pair in every clip.
 std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params,
                                            const PairRules& rules = {});
+
+// Adds one frame's statistics to a clip's (or the run's) summary: what the writer stage does for every
+// frame, in frame order (declash merge replays it over the parts' per-frame statistics).
+void accumulate_frame(ClipSummary& sum, const FrameStats& s);
 
 // Frames of temporal context a repair method needs on each side of a shard (0 for seed; detection needs none).
 int context_frames(const Params& params);
