@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/quat_order.hpp"
+#include "tests/io/hdf5_test_files.hpp"
 #include "tests/support/process.hpp"
 
 namespace declash {
@@ -110,6 +112,29 @@ TEST_F(Parts, MergeOfCheckPartsEqualsCheckFramesOut) {
     EXPECT_TRUE(read_bytes(merged) == read_bytes(whole)) << merged << " differs from " << whole;
     EXPECT_EQ(comparable_json(read_bytes(merged + ".json")), comparable_json(read_bytes(whole + ".json")));
   }
+}
+
+// float64 frames: a part keeps the input's own float64 values where it changed nothing, and merge
+// rereads them from the part that holds them (a colliding random corpus, digits past float32's)
+TEST_F(Parts, Float64InputMergesToTheSameBytes) {
+  const std::string in = path("in64.h5");
+  io::testing::RawFile raw = io::testing::motion_file(io::testing::random_motion(9, {700, 300, 900, 500, 600}),
+                                                io::QuatOrder::xyzw, H5T_IEEE_F64LE);
+  for (double& v : raw.dataset("/frames/root_translation").numbers) v += 1e-12;
+  io::testing::write_raw(in, raw);
+  const std::string whole = path("whole64.h5");
+  ASSERT_EQ(declash({"repair", in, "-o", whole, "--method", "seed", "-q"}).exit_code, 0);
+  std::vector<std::string> args{"merge"};
+  for (int k = 1; k <= 3; ++k) {
+    const std::string part = path("part64_" + std::to_string(k) + ".h5");
+    const ProcessResult r = declash({"repair", in, "-o", part, "--part", std::to_string(k) + "/3", "--method", "seed", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    args.push_back(part);
+  }
+  args.insert(args.end(), {"-o", path("merged64.h5"), "-q"});
+  const ProcessResult r = declash(args);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_TRUE(read_bytes(path("merged64.h5")) == read_bytes(whole));
 }
 
 // a refused set: exit 65, the message names what is wrong, and no output (nor a temporary) is left
