@@ -17,7 +17,10 @@ target_compile_definitions(declash PRIVATE
 # (Debian libopenmpi-dev); without it --mpi is a usage error naming the missing build.
 option(DECLASH_MPI "Build repair --mpi with MPI (OpenMPI) when it is found" ON)
 set(DECLASH_HAVE_MPI 0)
-if(DECLASH_MPI)
+# sanitizer builds leave it out: an uninstrumented libmpi's own allocations and threads would be reported
+if(DECLASH_MPI AND CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "sanitizer build: repair --mpi is not built")
+elseif(DECLASH_MPI)
   find_package(MPI COMPONENTS C QUIET)
   if(MPI_C_FOUND)
     set(DECLASH_HAVE_MPI 1)

@@ -27,7 +27,11 @@ constexpr bool kSanitized = false;
 
 TEST(Mpi, ThreeRanksGiveTheOneMachineFile) {
   if (kSanitized) GTEST_SKIP() << "sanitizer build: OpenMPI's own allocations would be reported";
-  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not found (apt-get install openmpi-bin)";
+  // the launcher's path (the test spawns programs by path, not through PATH)
+  std::string mpirun;
+  for (const char* candidate : {"/usr/bin/mpirun", "/usr/local/bin/mpirun"})
+    if (std::filesystem::exists(candidate)) mpirun = candidate;
+  if (mpirun.empty()) GTEST_SKIP() << "mpirun not found (apt-get install openmpi-bin)";
   const ScratchDir dir("mpi");
   const std::string epoch = "SOURCE_DATE_EPOCH=1700000000";
   ProcessResult r = run_declash({"generate", "-o", dir.file("in.h5"), "--frames", "6000", "--clips", "8", "--seed", "2",
@@ -42,7 +46,7 @@ TEST(Mpi, ThreeRanksGiveTheOneMachineFile) {
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_TRUE(read_bytes(dir.file("single_rank.h5")) == read_bytes(dir.file("whole.h5")));
 
-  r = run_process({"mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "3", "-x", "SOURCE_DATE_EPOCH", DECLASH_EXE,
+  r = run_process({mpirun, "--allow-run-as-root", "--oversubscribe", "-n", "3", "-x", "SOURCE_DATE_EPOCH", DECLASH_EXE,
                    "repair", dir.file("in.h5"), "-o", dir.file("mpi.h5"), "--mpi", "-q", "--threads", "1"},
                   with_env({epoch, "OMPI_MCA_btl=self,vader", "OMPI_MCA_btl_vader_single_copy_mechanism=none"}));
   ASSERT_EQ(r.exit_code, 0) << r.describe();

@@ -268,7 +268,7 @@ TEST_F(Parts, SlurmArrayExampleEndsWithTheMerge) {
   for (const int id : {2, 0, 3, 1}) {
     EXPECT_FALSE(fs::exists(out)) << "merged before every part was done";
     const ProcessResult r =
-        run_process({"bash", script, input(), out},
+        run_process({"/bin/bash", script, input(), out},
                     with_env(with_declash_on_path({"SLURM_ARRAY_TASK_ID=" + std::to_string(id), "SLURM_ARRAY_TASK_COUNT=4",
                                                    "SLURM_ARRAY_TASK_MIN=0", "SLURM_ARRAY_TASK_MAX=3", "SLURM_CPUS_PER_TASK=2"})));
     ASSERT_EQ(r.exit_code, 0) << r.describe();
@@ -287,7 +287,7 @@ TEST_F(Parts, KubernetesIndexedJobExampleEndsWithTheMerge) {
   for (const int index : {3, 1, 0, 2}) {
     EXPECT_FALSE(fs::exists(out));
     const ProcessResult r = run_process(
-        {"bash", "-c", script},
+        {"/bin/bash", "-c", script},
         with_env(with_declash_on_path({"JOB_COMPLETION_INDEX=" + std::to_string(index), "INPUT=" + input(), "OUTPUT=" + out,
                                        "PARTS=" + path("k8s_parts"), "COUNT=4"})));
     ASSERT_EQ(r.exit_code, 0) << r.describe();
