@@ -65,6 +65,8 @@ engine::RunSummary run_file(const FileRun& o) {
     skeleton.add_skeleton(header);
     for (auto& attribute : io::part_provenance(part, header, io::input_fingerprint(reader), skeleton.skeleton_hash()))
       write_options.provenance_text.push_back(std::move(attribute));
+    // merge replaces the radii again as this run does (the part's /skeleton already holds them)
+    write_options.provenance_text.emplace_back("part_shapes_replaced", model.custom ? "1" : "0");
     write_options.frame_begin = part.frame_begin;
     write_options.frame_end = part.frame_end;
   }

@@ -191,6 +191,9 @@ MergeResult merge_parts(const MergeRequest& request) {
   options.input_name = result.input_file;
   for (const std::string& name : kModelAttributes)
     if (const io::ProvenanceAttribute* a = provenance.find(name)) options.provenance_text.emplace_back(name, a->text);
+  // a run with its own shapes replaced the input's radii after copying /skeleton: so does the merge
+  const io::ProvenanceAttribute* replaced = provenance.find("part_shapes_replaced");
+  if (replaced != nullptr && replaced->text == "1") options.shapes = &header.skeleton;
   const io::FrameLayout layout = io::stats_layout(first.path);
   auto writer = std::make_unique<io::Hdf5Writer>(request.output, first.path, header, layout, first.quat_order, options);
 
