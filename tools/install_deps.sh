@@ -12,6 +12,7 @@ packages=(
   pybind11-dev python3-dev python3-pytest
   nlohmann-json3-dev libpugixml-dev
   libmujoco-dev
+  libopenmpi-dev openmpi-bin
 )
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
