@@ -135,6 +135,10 @@ MergeResult merge_parts(const MergeRequest& request) {
   std::vector<std::unique_ptr<io::PartStatsReader>> stats;
   for (const PartInfo& p : parts) stats.push_back(std::make_unique<io::PartStatsReader>(p));
   const engine::MotionHeader header = io::read_header_without_frames(first.path, first.input_frames);
+  // a robot's /frames/joint_position is not merged yet: refuse rather than write it half filled
+  if (first.has_frames && !header.skeleton.joint_dof.empty())
+    refuse(first.path + ": a robot's repaired parts (joint coordinates in /frames/joint_position) cannot be merged "
+           "yet; repair robot files on one machine");
   if (header.num_frames != first.input_frames || static_cast<std::int64_t>(header.clips.size()) != first.input_clips)
     refuse(first.path + ": holds " + std::to_string(header.num_frames) + " frames and " + std::to_string(header.clips.size()) +
            " clips, but its provenance says the input had " + std::to_string(first.input_frames) + " and " +
