@@ -7,12 +7,8 @@
 
 #include "io/error.hpp"
 
-#include "io/robot/urdf_reader.hpp"
-// the MJCF reader's implementation comes from its own branch; until it is in, an MJCF --model is refused
-#if __has_include("io/robot/mjcf_reader.cpp")
 #include "io/robot/mjcf_reader.hpp"
-#define DECLASH_HAVE_MJCF 1
-#endif
+#include "io/robot/urdf_reader.hpp"
 
 namespace declash::cli {
 
@@ -31,11 +27,7 @@ io::RobotModel load_robot_model(const std::string& file) {
     head.resize(static_cast<std::size_t>(in.gcount()));
     urdf = head.find("<robot") != std::string::npos && head.find("<mujoco") == std::string::npos;
   }
-  if (urdf) return io::read_urdf(file);
-#ifdef DECLASH_HAVE_MJCF
-  return io::read_mjcf(file);
-#endif
-  throw io::Error(io::ErrorKind::bad_data, file + ": this build has no " + std::string("MJCF reader"));
+  return urdf ? io::read_urdf(file) : io::read_mjcf(file);
 }
 
 }  // namespace declash::cli
