@@ -6,7 +6,6 @@
 #include <fstream>
 
 #include "io/error.hpp"
-
 #include "io/robot/mjcf_reader.hpp"
 #include "io/robot/urdf_reader.hpp"
 
