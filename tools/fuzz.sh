@@ -40,11 +40,11 @@ fi
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDECLASH_BUILD_FUZZERS=ON -DDECLASH_BUILD_TESTS=OFF -DDECLASH_BUILD_PERF=OFF -DDECLASH_WARNINGS_AS_ERRORS=OFF \
   "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags" >/dev/null
-cmake --build "$build" --target fuzz_bvh fuzz_hdf5 fuzz_npz fuzz_urdf fuzz_mjcf -j "$jobs"
+cmake --build "$build" --target fuzz_bvh fuzz_hdf5 fuzz_npz fuzz_urdf fuzz_mjcf fuzz_robot_csv -j "$jobs"
 
 work="$build/run"
 rm -rf "$work"
-mkdir -p "$work/corpus-bvh" "$work/corpus-npz" "$work/corpus-urdf" "$work/corpus-mjcf" "$work/corpus-hdf5" "$work/seeds-hdf5" "$work/artifacts" "$work/replay" \
+mkdir -p "$work/corpus-bvh" "$work/corpus-npz" "$work/corpus-urdf" "$work/corpus-mjcf" "$work/corpus-robot-csv" "$work/corpus-hdf5" "$work/seeds-hdf5" "$work/artifacts" "$work/replay" \
   "$build/new-regressions"
 # tiny generated files: both quaternion orders, gzip, both skeletons
 "$exe" generate -q -o "$work/seeds-hdf5/smpl.h5" --frames 4 --clips 1 --chunk-frames 2
@@ -92,18 +92,20 @@ summarise() {
   echo "fuzz $name: executions $(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last"), $(sed -E 's/.*(cov: [0-9]+ ft: [0-9]+).*/\1/' <<<"$last"), corpus $new_count new inputs (+ $seed_count seeds), findings: ${findings%, }"
 }
 
-echo "== fuzz: fuzz_bvh, fuzz_hdf5, fuzz_npz, fuzz_urdf and fuzz_mjcf, ${seconds}s each, fork mode"
+echo "== fuzz: fuzz_bvh, fuzz_hdf5, fuzz_npz, fuzz_urdf, fuzz_mjcf and fuzz_robot_csv, ${seconds}s each, fork mode"
 bvh_args=(fuzz_bvh "$work/corpus-bvh" tests/fuzz/corpus/bvh -dict=tests/fuzz/bvh.dict -max_len=8192)
 hdf5_args=(fuzz_hdf5 "$work/corpus-hdf5" "$work/seeds-hdf5" -max_len=65536)
 npz_args=(fuzz_npz "$work/corpus-npz" tests/fuzz/corpus/npz -max_len=16384)
 urdf_args=(fuzz_urdf "$work/corpus-urdf" tests/fuzz/corpus/urdf -dict=tests/fuzz/robot_xml.dict -max_len=8192)
 mjcf_args=(fuzz_mjcf "$work/corpus-mjcf" tests/fuzz/corpus/mjcf -dict=tests/fuzz/robot_xml.dict -max_len=8192)
+csv_args=(fuzz_robot_csv "$work/corpus-robot-csv" tests/fuzz/corpus/robot_csv -max_len=8192)
 if [ "${DECLASH_FUZZ_PARALLEL:-0}" = 1 ]; then
   run_target "${bvh_args[@]}" &
   run_target "${hdf5_args[@]}" &
   run_target "${npz_args[@]}" &
   run_target "${urdf_args[@]}" &
   run_target "${mjcf_args[@]}" &
+  run_target "${csv_args[@]}" &
   wait
 else
   run_target "${bvh_args[@]}"
@@ -111,6 +113,7 @@ else
   run_target "${npz_args[@]}"
   run_target "${urdf_args[@]}"
   run_target "${mjcf_args[@]}"
+  run_target "${csv_args[@]}"
 fi
 
 status=0
@@ -119,6 +122,7 @@ summarise fuzz_hdf5 "$work/corpus-hdf5" "$work/seeds-hdf5" || status=1
 summarise fuzz_npz "$work/corpus-npz" tests/fuzz/corpus/npz || status=1
 summarise fuzz_urdf "$work/corpus-urdf" tests/fuzz/corpus/urdf || status=1
 summarise fuzz_mjcf "$work/corpus-mjcf" tests/fuzz/corpus/mjcf || status=1
+summarise fuzz_robot_csv "$work/corpus-robot-csv" tests/fuzz/corpus/robot_csv || status=1
 
 # BVH: our parser alone; any finding is a bug
 if compgen -G "$work/artifacts/fuzz_bvh-*" >/dev/null; then
@@ -134,8 +138,8 @@ if compgen -G "$work/artifacts/fuzz_npz-*" >/dev/null; then
   status=1
 fi
 
-# URDF and MJCF: our readers over pugixml; any finding is a bug
-for name in fuzz_urdf fuzz_mjcf; do
+# URDF and MJCF (our readers over pugixml) and the joint-angle CSV reader: any finding is a bug
+for name in fuzz_urdf fuzz_mjcf fuzz_robot_csv; do
   if compgen -G "$work/artifacts/$name-*" >/dev/null; then
     cp "$work"/artifacts/$name-* "$build/new-regressions/"
     echo "fuzz $name: FAILED: inputs that broke the robot reader copied to $build/new-regressions/"
