@@ -125,7 +125,8 @@ TEST_F(CrashGuard, HangInPreflightChildIsRefusedAtTheDeadline) {
                                         return o;
                                       }());
   expect_guarded_end(r, kExitDataError, out_dir.path());
-  EXPECT_NE(r.err.find(input_ + ": corrupt: the HDF5 library failed while reading it (no answer after 5 s"),
+  // the 5 s of the native deadline (Hdf5PreflightLimits tests the number), times any deadline scale
+  EXPECT_NE(r.err.find(input_ + ": corrupt: the HDF5 library failed while reading it (no answer after "),
             std::string::npos)
       << r.err;
 }
