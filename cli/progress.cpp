@@ -40,7 +40,8 @@ Progress::Progress(std::string label, bool quiet, ProgressHooks hooks)
       terminal_(hooks_.terminal < 0 ? isatty(STDERR_FILENO) != 0 : hooks_.terminal != 0) {
   start_ = now();
   if (!terminal_) last_draw_ = start_;  // the 30 s without a line count from the start
-  if (!quiet_ && hooks_.ticker) ticker_ = std::thread([this] { tick(); });
+  // the ticker starts with the first update, not here: a thread starting while io's preflight forks
+  // (the input is opened after this) can leave the child a held loader lock, where its first throw hangs
 }
 
 Progress::~Progress() { finish(); }
@@ -69,6 +70,7 @@ void Progress::update(std::int64_t done, std::int64_t total) {
   const std::lock_guard lock(mutex_);
   done_ = done;
   total_ = total;
+  if (!ticker_.joinable() && !stop_ && hooks_.ticker) ticker_ = std::thread([this] { tick(); });
   advance(now());
 }
 
