@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "io/bvh_source.hpp"
+#include "io/hdf5_line_text.hpp"
 #include "io/hdf5_strings.hpp"
 
 namespace declash::io {
@@ -13,49 +14,6 @@ namespace {
 
 constexpr ErrorKind kWrite = ErrorKind::write_failed;
 constexpr const char* kGroup = "/source/bvh";
-
-// the frame lines, each ended by '\n', as one deflated uint8 dataset: variable-length strings live
-// uncompressed in the heap, and the text of the values is most of a BVH file
-void write_frame_text(hid_t group, const std::vector<std::string>& lines, hid_t dcpl, const std::string& context) {
-  std::string text;
-  std::size_t bytes = 0;
-  for (const std::string& line : lines) bytes += line.size() + 1;
-  text.reserve(bytes);
-  for (const std::string& line : lines) (text += line) += '\n';
-  const hsize_t size = text.size(), max_size = H5S_UNLIMITED;
-  const hsize_t chunk = std::max<hsize_t>(1, std::min<hsize_t>(size, hsize_t{1} << 20));
-  const h5::Handle space = h5::check_handle(H5Screate_simple(1, &size, &max_size), kWrite, context, "cannot create a dataspace");
-  const h5::Handle plist = h5::check_handle(H5Pcopy(dcpl), kWrite, context, "cannot copy a plist");
-  h5::check(H5Pset_chunk(plist.get(), 1, &chunk), kWrite, context, "cannot set the chunk shape");
-  h5::check(H5Pset_deflate(plist.get(), 6), kWrite, context, "cannot set gzip");
-  const h5::Handle dataset = h5::check_handle(
-      H5Dcreate2(group, "frame_text", H5T_STD_U8LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite, context,
-      "cannot create the dataset");
-  if (size > 0)
-    h5::check(H5Dwrite(dataset.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), kWrite, context,
-              "cannot write");
-}
-
-std::vector<std::string> read_frame_text(hid_t group, const std::string& context) {
-  const h5::Handle dataset =
-      h5::check_handle(H5Dopen2(group, "frame_text", H5P_DEFAULT), ErrorKind::bad_data, context, "cannot open");
-  const h5::Handle space = h5::check_handle(H5Dget_space(dataset.get()), ErrorKind::bad_data, context, "cannot read the dataspace");
-  const hssize_t size = H5Sget_simple_extent_npoints(space.get());
-  if (size < 0 || H5Sget_simple_extent_ndims(space.get()) != 1)
-    throw Error(ErrorKind::bad_data, context + ": expected a one-dimensional uint8 dataset");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  if (size > 0)
-    h5::check(H5Dread(dataset.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), ErrorKind::bad_data,
-              context, "cannot read");
-  if (!text.empty() && text.back() != '\n') throw Error(ErrorKind::bad_data, context + ": does not end with a line end");
-  std::vector<std::string> lines;
-  for (std::size_t pos = 0; pos < text.size();) {
-    const std::size_t end = text.find('\n', pos);
-    lines.emplace_back(text, pos, end - pos);
-    pos = end + 1;
-  }
-  return lines;
-}
 
 }  // namespace
 
@@ -104,7 +62,7 @@ void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet&
   }
   h5::write_string_dataset(group.get(), "motion_header", set.motion_header, dcpl, kWrite, where("/motion_header"));
   h5::write_string_dataset(group.get(), "file", set.file, dcpl, kWrite, where("/file"));
-  write_frame_text(group.get(), set.frame_line, dcpl, where("/frame_text"));
+  write_line_text(group.get(), "frame_text", set.frame_line, dcpl, where("/frame_text"));
 }
 
 std::optional<BvhSourceSet> read_bvh_source(const std::string& path, const engine::MotionHeader& header) {
@@ -143,7 +101,7 @@ std::optional<BvhSourceSet> read_bvh_source(const std::string& path, const engin
   set.hierarchy = strings("hierarchy");
   set.motion_header = strings("motion_header");
   set.file = strings("file");
-  set.frame_line = read_frame_text(group.get(), where("/frame_text"));
+  set.frame_line = read_line_text(group.get(), "frame_text", where("/frame_text"));
   {
     const std::string context = where("/clip_hierarchy");
     const h5::Handle dataset =

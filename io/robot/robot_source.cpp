@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "io/hdf5_line_text.hpp"
 #include "io/hdf5_strings.hpp"
 #include "io/npz_source.hpp"
 
@@ -16,41 +17,6 @@ using h5::Handle;
 constexpr ErrorKind kWrite = ErrorKind::write_failed;
 constexpr ErrorKind kBad = ErrorKind::bad_data;
 constexpr const char* kGroup = "/source/robot";
-
-// the rows, each ended by '\n', as one deflated uint8 dataset (as /source/bvh/frame_text)
-void write_lines(hid_t group, const std::vector<std::string>& lines, hid_t dcpl, const std::string& context) {
-  std::string text;
-  for (const std::string& line : lines) (text += line) += '\n';
-  const hsize_t size = text.size(), max_size = H5S_UNLIMITED;
-  const hsize_t chunk = std::max<hsize_t>(1, std::min<hsize_t>(size, hsize_t{1} << 20));
-  const Handle space = h5::check_handle(H5Screate_simple(1, &size, &max_size), kWrite, context, "cannot create a dataspace");
-  const Handle plist = h5::check_handle(H5Pcopy(dcpl), kWrite, context, "cannot copy a plist");
-  h5::check(H5Pset_chunk(plist.get(), 1, &chunk), kWrite, context, "cannot set the chunk shape");
-  h5::check(H5Pset_deflate(plist.get(), 6), kWrite, context, "cannot set gzip");
-  const Handle dataset = h5::check_handle(
-      H5Dcreate2(group, "frame_text", H5T_STD_U8LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite, context,
-      "cannot create the dataset");
-  if (size > 0)
-    h5::check(H5Dwrite(dataset.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), kWrite, context, "cannot write");
-}
-
-std::vector<std::string> read_lines(hid_t group, const std::string& context) {
-  const Handle dataset = h5::check_handle(H5Dopen2(group, "frame_text", H5P_DEFAULT), kBad, context, "cannot open");
-  const Handle space = h5::check_handle(H5Dget_space(dataset.get()), kBad, context, "cannot read the dataspace");
-  const hssize_t size = H5Sget_simple_extent_npoints(space.get());
-  if (size < 0 || H5Sget_simple_extent_ndims(space.get()) != 1) throw Error(kBad, context + ": expected a one-dimensional uint8 dataset");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  if (size > 0)
-    h5::check(H5Dread(dataset.get(), H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), kBad, context, "cannot read");
-  if (!text.empty() && text.back() != '\n') throw Error(kBad, context + ": does not end with a line end");
-  std::vector<std::string> lines;
-  for (std::size_t pos = 0; pos < text.size();) {
-    const std::size_t end = text.find('\n', pos);
-    lines.emplace_back(text, pos, end - pos);
-    pos = end + 1;
-  }
-  return lines;
-}
 
 }  // namespace
 
@@ -83,7 +49,7 @@ void write_robot_source(h5::Id file, const RobotSourceSet& set, const std::strin
       h5::check(H5Dwrite(dataset.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, set.column_coordinate.data()), kWrite,
                 where("/column_coordinate"), "cannot write");
   }
-  write_lines(group.get(), set.frame_line, dcpl.get(), where("/frame_text"));
+  write_line_text(group.get(), "frame_text", set.frame_line, dcpl.get(), where("/frame_text"));
 }
 
 std::optional<RobotSourceSet> read_robot_source(const std::string& path, const engine::MotionHeader& header) {
@@ -133,7 +99,7 @@ std::optional<RobotSourceSet> read_robot_source(const std::string& path, const e
       if (set.column_coordinate[k] < 0)
         throw Error(kBad, context + ": element " + std::to_string(k) + " is " + std::to_string(set.column_coordinate[k]));
   }
-  set.frame_line = read_lines(group.get(), where("/frame_text"));
+  set.frame_line = read_line_text(group.get(), "frame_text", where("/frame_text"));
   std::int64_t lines = 0;
   for (std::size_t k = 0; k < header.clips.size(); ++k) {
     if (set.layout[k] != "csv" && set.layout[k] != "npz")
