@@ -58,9 +58,11 @@ if(DECLASH_ENABLE_AVX2)
   add_compile_options(-march=x86-64-v3)
 endif()
 
-# RelWithDebInfo keeps DECLASH_ASSERT (no NDEBUG), as Box2D does; Release drops it.
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g")
-set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O3 -g")
+# RelWithDebInfo keeps DECLASH_ASSERT (no NDEBUG), as Box2D does; Release drops it. The sanitizer presets
+# set -O2 -g1: line tables are all their reports need, and their builds are the longest CI steps.
+set(DECLASH_OPT_FLAGS "-O3 -g" CACHE STRING "RelWithDebInfo's optimisation and debug-information flags")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "${DECLASH_OPT_FLAGS}")
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "${DECLASH_OPT_FLAGS}")
 
 include_directories(${CMAKE_SOURCE_DIR})
 

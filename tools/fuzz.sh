@@ -30,14 +30,14 @@ fork=${DECLASH_FUZZ_FORK:-1}
 replay_seconds=${DECLASH_FUZZ_REPLAY_SECONDS:-60}
 # warnings are not errors here: the GCC builds enforce them, and clang rejects the engine kernels'
 # "#pragma GCC ivdep" (-Wunknown-pragmas, re-enabled by -Wall after these flags)
-flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
+flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 
 if [ ! -x "$exe" ]; then
   echo "fuzz.sh: $exe not found: build the release preset first (tools/build.sh release) or set DECLASH_EXE" >&2
   exit 2
 fi
 
-CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DDECLASH_OPT_FLAGS=-O2 -g1" \
   -DDECLASH_BUILD_FUZZERS=ON -DDECLASH_BUILD_TESTS=OFF -DDECLASH_BUILD_PERF=OFF -DDECLASH_WARNINGS_AS_ERRORS=OFF \
   "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags" >/dev/null
 cmake --build "$build" --target fuzz_bvh fuzz_hdf5 fuzz_npz fuzz_urdf fuzz_mjcf fuzz_robot_csv -j "$jobs"
