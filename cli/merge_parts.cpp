@@ -135,10 +135,6 @@ MergeResult merge_parts(const MergeRequest& request) {
   std::vector<std::unique_ptr<io::PartStatsReader>> stats;
   for (const PartInfo& p : parts) stats.push_back(std::make_unique<io::PartStatsReader>(p));
   const engine::MotionHeader header = io::read_header_without_frames(first.path, first.input_frames);
-  // a robot's /frames/joint_position is not merged yet: refuse rather than write it half filled
-  if (first.has_frames && !header.skeleton.joint_dof.empty())
-    refuse(first.path + ": a robot's repaired parts (joint coordinates in /frames/joint_position) cannot be merged "
-           "yet; repair robot files on one machine");
   if (header.num_frames != first.input_frames || static_cast<std::int64_t>(header.clips.size()) != first.input_clips)
     refuse(first.path + ": holds " + std::to_string(header.num_frames) + " frames and " + std::to_string(header.clips.size()) +
            " clips, but its provenance says the input had " + std::to_string(first.input_frames) + " and " +
@@ -205,6 +201,8 @@ MergeResult merge_parts(const MergeRequest& request) {
   const std::int64_t chunk = std::max<std::int64_t>(1, layout.chunk_frames);
   const std::int64_t shard = (kShardFrames + chunk - 1) / chunk * chunk;
   const int joints = header.num_joints();
+  // a robot's joint coordinates (/frames/joint_position) travel with its frames
+  const int coordinates = first.has_frames && !header.skeleton.joint_dof.empty() ? header.num_coordinates() : 0;
   engine::InputChecksum checksum;
   checksum.set_skeleton_hash(parse_hex(first, first.skeleton_hash));
   const engine::ClipSegments segments(header);
@@ -220,7 +218,7 @@ MergeResult merge_parts(const MergeRequest& request) {
     const std::int64_t count = std::min(shard, header.num_frames - begin);
     frame_stats.resize(static_cast<std::size_t>(count));
     hashes.resize(static_cast<std::size_t>(count));
-    block.resize(first.has_frames ? count : 0, joints);
+    block.resize(first.has_frames ? count : 0, joints, coordinates);
     block.begin = begin;
     block.count = count;
     for (std::int64_t at = begin; at < begin + count;) {
@@ -230,7 +228,7 @@ MergeResult merge_parts(const MergeRequest& request) {
       stats[p]->read_frame_stats(at, n, frame_stats.data() + offset);
       stats[p]->read_input_hashes(at, n, hashes.data() + offset);
       if (first.has_frames) {
-        stats[p]->read_frames(at, n, joints, piece);
+        stats[p]->read_frames(at, n, joints, piece, coordinates);
         if (per_part_writes) {
           writer->reread_unchanged_frames_from(parts[p].path);
           writer->write(piece, std::span<const engine::FrameStats>(frame_stats.data() + offset, static_cast<std::size_t>(n)));
@@ -239,6 +237,8 @@ MergeResult merge_parts(const MergeRequest& request) {
                     block.local_rotation.begin() + static_cast<std::ptrdiff_t>(offset * per_frame));
           std::copy(piece.root_translation.begin(), piece.root_translation.end(),
                     block.root_translation.begin() + static_cast<std::ptrdiff_t>(offset * 3));
+          std::copy(piece.joint_position.begin(), piece.joint_position.end(),
+                    block.joint_position.begin() + static_cast<std::ptrdiff_t>(offset * static_cast<std::size_t>(coordinates)));
         }
       }
       at += n;

@@ -256,7 +256,7 @@ struct PartStatsReader::Impl {
   std::vector<std::int32_t> ints;
   std::vector<std::uint8_t> bytes;
   std::vector<double> wide;
-  Handle rotation, translation;
+  Handle rotation, translation, coordinates;
   std::string where(const std::string& object) const { return part.path + ":" + object; }
 };
 
@@ -272,14 +272,19 @@ PartStatsReader::PartStatsReader(const PartInfo& part) : impl_(std::make_unique<
   if (part.has_frames) {
     impl.rotation = open_dataset(impl.file.get(), part.path, "/frames/local_rotation");
     impl.translation = open_dataset(impl.file.get(), part.path, "/frames/root_translation");
+    if (H5Lexists(impl.file.get(), "/frames/joint_position", H5P_DEFAULT) > 0)
+      impl.coordinates = open_dataset(impl.file.get(), part.path, "/frames/joint_position");
   }
 }
 
-void PartStatsReader::read_frames(std::int64_t begin, std::int64_t count, int joints, engine::FrameBlock& out) {
+void PartStatsReader::read_frames(std::int64_t begin, std::int64_t count, int joints, engine::FrameBlock& out,
+                                  int coordinates) {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
   DECLASH_ASSERT(impl.part.has_frames && begin >= impl.part.frame_begin && begin + count <= impl.part.frame_end);
-  out.resize(count, joints);
+  if (coordinates > 0 && !impl.coordinates.valid())
+    throw Error(ErrorKind::bad_data, impl.where("/frames/joint_position") + ": missing (the skeleton has joint coordinates)");
+  out.resize(count, joints, coordinates);
   out.begin = begin;
   if (count == 0) return;
   // rows of a [N, a, b] (or [N, a]) dataset into floats, through double where the file stores more
@@ -309,6 +314,22 @@ void PartStatsReader::read_frames(std::int64_t begin, std::int64_t count, int jo
   };
   rows(impl.rotation.get(), "/frames/local_rotation", static_cast<hsize_t>(joints), 4, 3, out.local_rotation.data());
   rows(impl.translation.get(), "/frames/root_translation", 3, 1, 2, out.root_translation.data());
+  if (coordinates > 0) {
+    // float64 as the run wrote them: merge writes them back unchanged
+    const std::string where = impl.where("/frames/joint_position");
+    const hsize_t start[2] = {static_cast<hsize_t>(begin), 0}, extent[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(coordinates)};
+    const Handle space = h5::check_handle(H5Dget_space(impl.coordinates.get()), ErrorKind::bad_data, where, "no dataspace");
+    hsize_t dims[2] = {};
+    if (H5Sget_simple_extent_ndims(space.get()) != 2 || (H5Sget_simple_extent_dims(space.get(), dims, nullptr), dims[1]) != extent[1] ||
+        dims[0] < start[0] + extent[0])
+      throw Error(ErrorKind::bad_data, where + ": not the shape of the merged file's frames");
+    h5::check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr), ErrorKind::bad_data, where,
+              "cannot select frames");
+    const Handle memory = h5::check_handle(H5Screate_simple(2, extent, nullptr), ErrorKind::bad_data, where,
+                                           "cannot create a dataspace");
+    h5::check(H5Dread(impl.coordinates.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, out.joint_position.data()),
+              ErrorKind::bad_data, where, "cannot read frames");
+  }
   if (impl.part.quat_order == QuatOrder::xyzw) {
     float* q = out.local_rotation.data();
     for (std::size_t i = 0; i < out.local_rotation.size(); i += 4) {

@@ -72,8 +72,9 @@ class PartStatsReader {
   void read_frame_stats(std::int64_t begin, std::int64_t count, engine::FrameStats* out);
   void read_input_hashes(std::int64_t begin, std::int64_t count, std::uint64_t* out);
   // A repair part's frames [begin, begin + count) as the engine holds them (wxyz float32; a float64 file
-  // narrowed as the reader narrows it), out.begin = begin.
-  void read_frames(std::int64_t begin, std::int64_t count, int joints, engine::FrameBlock& out);
+  // narrowed as the reader narrows it), out.begin = begin; with coordinates > 0 also a robot's
+  // /frames/joint_position rows (float64, as written).
+  void read_frames(std::int64_t begin, std::int64_t count, int joints, engine::FrameBlock& out, int coordinates = 0);
   // /stats/pairs (names, kinds, counts, rest exclusions, broadphase counters)
   PairStatsColumns read_pairs();
 

@@ -365,6 +365,14 @@ void Hdf5Writer::Impl::write_derived_layout() {
     Handle unused;
     coordinates = recreate(input->coordinates.get(), "joint_position", unused);
     num_coordinates = input->num_coordinates;
+  } else if (input == nullptr && !header.skeleton.joint_dof.empty() && header.num_coordinates() > 0 &&
+             H5Lexists(source_frames.get(), "joint_position", H5P_DEFAULT) > 0) {
+    // a merge (frames from the parts, not from a reader): the coordinates are written with the frames too
+    const Handle copied = h5::check_handle(H5Dopen2(source_frames.get(), "joint_position", H5P_DEFAULT), ErrorKind::bad_data,
+                                           input_path + ":/frames/joint_position", "cannot open");
+    Handle unused;
+    coordinates = recreate(copied.get(), "joint_position", unused);
+    num_coordinates = header.num_coordinates();
   }
   // anything else the input keeps beside the frames (its own per-frame data) is copied unchanged
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))

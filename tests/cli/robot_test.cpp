@@ -234,6 +234,41 @@ TEST(RobotMotion, GeneratedCorpusIsCheckedAndRepaired) {
   EXPECT_EQ(repair.exit_code, 0) << repair.describe();
 }
 
+// A robot repaired in parts (--part K/3, both methods) merges to the one-machine file byte for byte: the
+// joint coordinates of the frames each part moved travel with its frames.
+TEST(RobotMotion, RepairedPartsMergeToTheOneMachineBytes) {
+  TempDir dir;
+  const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
+  const std::string in = dir.file("g.h5");
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "model", "--model", urdf, "-o", in, "--frames", "3000",
+                                                "--clips", "7", "--colliding", "0.4", "--seed", "11", "-q"});
+  REQUIRE_READERS(gen);
+  ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+  for (const std::string method : {"seed", "separate"}) {
+    SCOPED_TRACE(method);
+    const std::string whole = dir.file("whole_" + method + ".h5");
+    ASSERT_EQ(run_declash_binary({"repair", in, "-o", whole, "--method", method, "-q"}).exit_code, 0);
+    std::vector<std::string> merge{"merge"};
+    for (int k = 1; k <= 3; ++k) {
+      const std::string part = dir.file(method + "_part" + std::to_string(k) + ".h5");
+      const ProcessResult r = run_declash_binary({"repair", in, "-o", part, "--part", std::to_string(k) + "/3", "--method", method, "-q"});
+      ASSERT_EQ(r.exit_code, 0) << r.describe();
+      merge.push_back(part);
+    }
+    const std::string merged = dir.file("merged_" + method + ".h5");
+    merge.insert(merge.end(), {"-o", merged, "-q"});
+    const ProcessResult r = run_declash_binary(merge);
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_TRUE(read_text(merged) == read_text(whole)) << merged << " differs from " << whole;
+    // the repair moved coordinates, so the merge carried changed values, not only the input's
+    engine::FrameBlock before, after;
+    io::Hdf5Reader(in).read(0, 3000, before);
+    io::Hdf5Reader(merged).read(0, 3000, after);
+    ASSERT_FALSE(after.joint_position.empty());
+    EXPECT_NE(before.joint_position, after.joint_position);
+  }
+}
+
 TEST(RobotMotion, RepairedCsvDiffersOnlyInRepairedFrames) {
   TempDir dir;
   const std::string urdf = write_text(dir.file("toy.urdf"), kUrdf);
