@@ -34,3 +34,10 @@ if(DECLASH_MUJOCO_LIBRARY AND DECLASH_MUJOCO_INCLUDE_DIR AND DECLASH_FCL_LIBRARY
 else()
   message(STATUS "perf: MuJoCo or FCL not found (apt-get install libmujoco-dev libfcl-dev), skipping the peer benchmark")
 endif()
+
+# MuJoCo's kinematics + collision on a robot description, beside `declash check` of the same description
+if(DECLASH_MUJOCO_LIBRARY AND DECLASH_MUJOCO_INCLUDE_DIR)
+  add_executable(declash_mujoco_robot_rate mujoco_robot_rate.cpp)
+  target_include_directories(declash_mujoco_robot_rate SYSTEM PRIVATE ${DECLASH_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(declash_mujoco_robot_rate PRIVATE ${DECLASH_MUJOCO_LIBRARY} declash_warnings)
+endif()

@@ -21,6 +21,7 @@
 
 #include "io/robot/mjcf_reader.hpp"
 #include "tests/io/robot_fk.hpp"
+#include "tests/support/mujoco_222.hpp"
 #include "tests/support/temp_path.hpp"
 
 namespace declash {
@@ -71,16 +72,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// the file without what MuJoCo 2.2.2 cannot load and kinematics does not need
-std::string for_mujoco_222(std::string t) {
-  for (const char* pattern : {R"(<mesh\b[^>]*/>)", R"(<geom\b[^>]*\bmesh="[^"]*"[^>]*/>)", R"(<geom\b[^>]*\bclass="visual"[^>]*/>)",
-                              R"(\sactuatorfrc(range|limited)="[^"]*")", R"(<flag\b[^>]*/>)", R"(<actuator>[\s\S]*?</actuator>)",
-                              R"(<keyframe>[\s\S]*?</keyframe>)", R"(<option\b[^>]*/>)", R"(<option\b[^>]*>[\s\S]*?</option>)", R"(<sensor>[\s\S]*?</sensor>)", R"(<position\b[^>]*/>)"})
-    t = std::regex_replace(t, std::regex(pattern), "");
-  // today's default (MuJoCo >= 2.3.3): a range limits its joint
-  return std::regex_replace(t, std::regex(R"(<compiler\b(?![^>]*autolimits))"), R"(<compiler autolimits="true")");
 }
 
 struct Loaded {
@@ -205,8 +196,8 @@ void real_file(const fs::path& file, const std::vector<std::string>& includes) {
   if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (the real data folder DECLASH_SHARED_DATA is absent)";
   const fs::path dir = test_support::unique_temp_path("declash_mujoco_" + file.stem().string());
   fs::create_directories(dir);
-  std::ofstream(dir / file.filename()) << for_mujoco_222(read_text(file));
-  for (const std::string& inc : includes) std::ofstream(dir / inc) << for_mujoco_222(read_text(file.parent_path() / inc));
+  std::ofstream(dir / file.filename()) << test::for_mujoco_222(read_text(file));
+  for (const std::string& inc : includes) std::ofstream(dir / inc) << test::for_mujoco_222(read_text(file.parent_path() / inc));
   const Loaded l = load(dir / file.filename());
   fs::remove_all(dir);
   if (l.m == nullptr) GTEST_SKIP() << "libmujoco " << mj_versionString() << " cannot load (a copy of) " << file << ": " << l.error;
@@ -261,8 +252,8 @@ TEST(RobotMujoco, MenagerieG1PairsAgreeWithMjCollision) {
   if (!fs::exists(file)) GTEST_SKIP() << "no " << file << " (the real data folder DECLASH_SHARED_DATA is absent)";
   const fs::path dir = test_support::unique_temp_path("declash_mujoco_pairs");
   fs::create_directories(dir);
-  std::ofstream(dir / "scene_mjx.xml") << for_mujoco_222(read_text(file));
-  std::ofstream(dir / "g1_mjx.xml") << for_mujoco_222(read_text(file.parent_path() / "g1_mjx.xml"));
+  std::ofstream(dir / "scene_mjx.xml") << test::for_mujoco_222(read_text(file));
+  std::ofstream(dir / "g1_mjx.xml") << test::for_mujoco_222(read_text(file.parent_path() / "g1_mjx.xml"));
   const Loaded l = load(dir / "scene_mjx.xml");
   fs::remove_all(dir);
   ASSERT_NE(l.m, nullptr) << l.error;
