@@ -8,6 +8,7 @@
 #include <set>
 
 #include "io/error.hpp"
+#include "io/robot/mjcf_orientation.hpp"
 #include "io/robot/robot_builder.hpp"
 #include "io/robot/xml_source.hpp"
 
@@ -239,47 +240,9 @@ class MjcfReader {
   }
 
   Quat orientation_from(const Value& v, const std::string& form) const {
-    const XmlSource& s = src(v.node);
-    auto unit = [&](Vec3 a, const char* what) {
-      const double n = norm(a);
-      if (n < 1e-12) s.fail(v.node, form + ": the " + what + " is zero");
-      return scale(a, 1.0 / n);
-    };
-    if (form == "quat") {
-      const std::vector<double> q = numbers(v, "quat", 4, 4);
-      const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      if (n < 1e-12) s.fail(v.node, "quat: the quaternion is zero");
-      return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
-    }
-    if (form == "axisangle") {
-      const std::vector<double> a = numbers(v, "axisangle", 4, 4);
-      return axis_angle(unit({a[0], a[1], a[2]}, "axis"), a[3] * angle_scale_);
-    }
-    if (form == "euler") {
-      const std::vector<double> e = numbers(v, "euler", 3, 3);
-      // MuJoCo: lower case rotates about the moving frame's axis (post-multiply), upper case about the
-      // fixed frame's (pre-multiply)
-      Quat q{1, 0, 0, 0};
-      for (int i = 0; i < 3; ++i) {
-        const char c = eulerseq_[i];
-        const int k = (c == 'x' || c == 'X') ? 0 : (c == 'y' || c == 'Y') ? 1 : 2;
-        Vec3 axis{0, 0, 0};
-        axis[k] = 1.0;
-        const Quat r = axis_angle(axis, e[i] * angle_scale_);
-        q = (c >= 'a') ? multiply(q, r) : multiply(r, q);
-      }
-      return normalized(q);
-    }
-    if (form == "xyaxes") {
-      const std::vector<double> a = numbers(v, "xyaxes", 6, 6);
-      const Vec3 x = unit({a[0], a[1], a[2]}, "x axis");
-      Vec3 y{a[3], a[4], a[5]};
-      y = unit(sub(y, scale(x, dot(x, y))), "y axis (orthogonalised)");
-      const Vec3 z = cross(x, y);
-      return from_matrix({{{x[0], y[0], z[0]}, {x[1], y[1], z[1]}, {x[2], y[2], z[2]}}});
-    }
-    const std::vector<double> z = numbers(v, "zaxis", 3, 3);
-    return between({0, 0, 1}, unit({z[0], z[1], z[2]}, "z axis"));
+    const std::size_t n = mjcf_orientation_values(form);
+    return mjcf_orientation(form, numbers(v, form.c_str(), n, n), angle_scale_, eulerseq_,
+                            [&](const std::string& message) { src(v.node).fail(v.node, message); });
   }
 
   Vec3 vec3(const Value& v, const char* attr) const {
