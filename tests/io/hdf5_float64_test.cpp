@@ -17,6 +17,7 @@
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 #include "tests/io/hdf5_test_files.hpp"
+#include "tests/io/repair_file.hpp"
 
 namespace declash::io {
 namespace {
@@ -78,16 +79,7 @@ RawFile narrowed_file(RawFile file) {
 std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
 engine::RunSummary repair(const std::string& input, const std::string& output, int threads = 2) {
-  Hdf5Reader reader(input);
-  WriteOptions options;
-  options.mode = WriteMode::repaired;
-  options.command = "repair";
-  Hdf5Writer writer(output, reader, options);
-  engine::PipelineOptions pipeline;
-  pipeline.repair = true;
-  pipeline.threads = threads;
-  pipeline.shard_frames = 64;
-  return engine::run_pipeline(reader, writer, engine::Params{}, pipeline);
+  return testing::repair_file(input, output, engine::Params{}, threads, 64);
 }
 
 std::uint64_t checksum_of(const std::string& input) {

@@ -16,6 +16,7 @@
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_writer.hpp"
 #include "tests/io/hdf5_test_files.hpp"
+#include "tests/io/repair_file.hpp"
 #include "tests/reference/hinge_robot.hpp"
 
 namespace declash::io {
@@ -72,18 +73,9 @@ void write_motion(const std::string& path, const engine::MotionData& data) {
 }
 
 void repair(const std::string& input, const std::string& output, engine::Method method, int threads) {
-  Hdf5Reader reader(input);
-  WriteOptions options;
-  options.mode = WriteMode::repaired;
-  options.command = "repair";
-  Hdf5Writer writer(output, reader, options);
-  engine::PipelineOptions pipeline;
-  pipeline.repair = true;
-  pipeline.threads = threads;
-  pipeline.shard_frames = 16;
   engine::Params params;
   params.method = method;
-  engine::run_pipeline(reader, writer, params, pipeline);
+  testing::repair_file(input, output, params, threads, 16);
 }
 
 TEST(Hdf5Robot, SkeletonAndJointPositionsRoundTripExactly) {
