@@ -5,10 +5,23 @@
 # --shapes body (at scale 1 and 0.8). Prints a markdown table: frames flagged and the worst pair.
 #
 #   tools/shapes_table.sh [BUILD_DIR] [DATA_DIR]   (defaults build/release, ../shared/datasets/real)
+#   tools/shapes_table.sh --injected [BUILD_DIR]   the injected-collision table instead (per clip and kind:
+#       upper arm into the trunk, forearm through the trunk, hand into the thigh, shin through shin), as
+#       printed by RealRigs.InjectedCollisionsAreFlaggedByBodyShapesAndRepaired (the data folder is the
+#       one the test binary was configured with, DECLASH_SHARED_DATA)
 # Environment: WORK [/tmp/declash-shapes] for the imported files and JSON summaries.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
+if [[ ${1:-} == --injected ]]; then
+  build=${2:-$root/build/release}
+  tests=$build/tests/pipeline_tests
+  [[ -x $tests ]] || { echo "shapes_table.sh: missing $tests (cmake --build $build --target pipeline_tests)" >&2; exit 66; }
+  out=$("$tests" --gtest_filter='RealRigs.InjectedCollisionsAreFlaggedByBodyShapesAndRepaired' 2>&1) || { echo "$out" >&2; exit 1; }
+  grep -q '^\[  SKIPPED' <<<"$out" && { grep -A1 'SKIPPED\|Skipped' <<<"$out" >&2; exit 66; }
+  grep '^|' <<<"$out"
+  exit 0
+fi
 build=${1:-$root/build/release}
 data=${2:-$root/../shared/datasets/real}
 declash=$build/cli/declash
