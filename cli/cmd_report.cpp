@@ -34,7 +34,7 @@ void run(const ReportOptions& o) {
   paths.add_output(o.output, "-o");
   paths.check();
   io::preflight_hdf5_input(o.gather.file, io::PreflightScope::statistics);
-  if (!o.gather.original.empty()) io::preflight_hdf5_input(o.gather.original);
+  if (!o.gather.original.empty()) io::preflight_hdf5_input(o.gather.original, io::PreflightScope::sampled_frames);
   const report::ReportModel model = report::gather_report(o.gather);
   for (const std::string& note : model.notes) spdlog::info("{}", note);
   const std::string page = report::render_report_html(model);

@@ -119,8 +119,11 @@ std::int64_t mapped_bytes() {
     // closed again before reporting: libhdf5 frees what it parsed, which is where heap corruption it
     // caused while parsing is detected (glibc aborts in free)
     // a check --frames-out file has no /frames: then the statistics reader alone validates what it holds
-    if (scope != PreflightScope::statistics || read_stored_stats(path).has_frames) {
-      Hdf5Reader reader(path);
+    // the report reads the per-frame statistics (their chunk indexes are walked, not their data) and a
+    // few sampled frames through libhdf5, never through the direct reader
+    if (scope != PreflightScope::statistics || read_stored_stats(path, false).has_frames) {
+      const bool sampled = scope == PreflightScope::statistics || scope == PreflightScope::sampled_frames;
+      Hdf5Reader reader(path, !sampled);
       walk_input_metadata(reader, scope == PreflightScope::reader_and_copies);
     }
   } catch (const Error& e) {

@@ -33,7 +33,9 @@ namespace declash::io {
 enum class PreflightScope {
   reader,             // header and frames only (check, info, export, compare)
   reader_and_copies,  // also every object a derived file copies (repair, check --frames-out)
-  statistics,         // /stats, /masks, skeleton and clips (io/stats_reader.hpp), and the frames if any (report)
+  statistics,         // /stats, /masks, skeleton and clips (io/stats_reader.hpp: the per-frame columns' chunk
+                      // indexes, not their data), and the frames if any, read as sampled_frames (report)
+  sampled_frames,     // header and a few frames read through libhdf5, no direct reader (report --original)
 };
 
 struct PreflightLimits {

@@ -1,6 +1,10 @@
 #include "io/stats_reader.hpp"
 
 #include <hdf5.h>
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
 
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
@@ -8,6 +12,23 @@
 #include "io/input_guard.hpp"
 
 namespace declash::io {
+
+void* allocate_column_bytes(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  if (bytes < kHuge) {
+    void* p = std::malloc(bytes > 0 ? bytes : 1);
+    if (p == nullptr) throw std::bad_alloc();
+    return p;
+  }
+  const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+  void* p = std::aligned_alloc(kHuge, rounded);
+  if (p == nullptr) throw std::bad_alloc();
+  (void)::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: without it the column is just slower to touch
+  return p;
+}
+
+void free_column_bytes(void* p, std::size_t) noexcept { std::free(p); }
+
 namespace {
 
 using h5::Handle;
@@ -34,8 +55,9 @@ class StatsFile {
     return extent(dataset.get(), object);
   }
 
-  template <class T>
-  std::vector<T> column(const std::string& object, hid_t memory_type, H5T_class_t value_class, std::int64_t expected) const {
+  template <class T, class Values = std::vector<T>>
+  Values column(const std::string& object, hid_t memory_type, H5T_class_t value_class, std::int64_t expected,
+                bool read = true) const {
     if (!exists(object)) fail(object, "missing (a check --frames-out or repair output has it)");
     const Handle dataset = open(object);
     const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(object), "no datatype");
@@ -44,7 +66,16 @@ class StatsFile {
       fail(object, std::string("expected ") + (value_class == H5T_FLOAT ? "a float" : "an integer") + " dataset");
     if (expected >= 0 && n != expected)
       fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
-    std::vector<T> values(static_cast<std::size_t>(n));
+    Values values;
+    if (!read) {  // the chunk index only: H5Dget_num_chunks parses every index node
+      hsize_t chunks = 0;
+      const Handle space = h5::check_handle(H5Dget_space(dataset.get()), ErrorKind::bad_data, where(object), "no dataspace");
+      if (H5Pget_layout(Handle(H5Dget_create_plist(dataset.get())).get()) == H5D_CHUNKED)
+        h5::check(H5Dget_num_chunks(dataset.get(), space.get(), &chunks), ErrorKind::bad_data, where(object),
+                  "cannot read the chunk index");
+      return values;
+    }
+    values.resize(static_cast<std::size_t>(n));
     if (n > 0)
       h5::check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), ErrorKind::bad_data,
                 where(object), "cannot read");
@@ -96,8 +127,9 @@ class StatsFile {
 
 }  // namespace
 
-StoredStats read_stored_stats(const std::string& path) {
+StoredStats read_stored_stats(const std::string& path, bool frame_columns) {
   StoredStats s;
+  std::int64_t frames = 0;
   {
     const h5::LibraryScope library;
     const ParsingInput parsing(path, true);  // a libhdf5 crash here is the input's fault (exit 65)
@@ -105,15 +137,20 @@ StoredStats read_stored_stats(const std::string& path) {
     s.has_frames = f.exists("/frames/local_rotation");
     const std::int64_t n = f.length("/stats/frames/status");
     if (n < 0) f.fail("/stats/frames/status", "missing: not a check --frames-out or repair output (run one of them first)");
+    frames = n;
     auto floats = [&](const char* name, std::int64_t count) {
       return f.column<float>(name, H5T_NATIVE_FLOAT, H5T_FLOAT, count);
     };
-    s.frames.energy_before = floats("/stats/frames/energy_before", n);
-    s.frames.energy_after = floats("/stats/frames/energy_after", n);
-    s.frames.penetration_before = floats("/stats/frames/penetration_before", n);
-    s.frames.penetration_after = floats("/stats/frames/penetration_after", n);
-    s.frames.rotation_change = floats("/stats/frames/rotation_change", n);
-    s.frames.status = f.column<std::uint8_t>("/stats/frames/status", H5T_NATIVE_UINT8, H5T_INTEGER, n);
+    auto frame_floats = [&](const char* name) {
+      return f.column<float, Column<float>>(name, H5T_NATIVE_FLOAT, H5T_FLOAT, n, frame_columns);
+    };
+    s.frames.energy_before = frame_floats("/stats/frames/energy_before");
+    s.frames.energy_after = frame_floats("/stats/frames/energy_after");
+    s.frames.penetration_before = frame_floats("/stats/frames/penetration_before");
+    s.frames.penetration_after = frame_floats("/stats/frames/penetration_after");
+    s.frames.rotation_change = frame_floats("/stats/frames/rotation_change");
+    s.frames.status = f.column<std::uint8_t, Column<std::uint8_t>>("/stats/frames/status", H5T_NATIVE_UINT8, H5T_INTEGER, n,
+                                                                  frame_columns);
     for (std::size_t i = 0; i < s.frames.status.size(); ++i)
       if (s.frames.status[i] >= engine::kFrameStatusCount)
         f.fail("/stats/frames/status", "frame " + std::to_string(i) + ": status " + std::to_string(s.frames.status[i]) +
@@ -154,7 +191,7 @@ StoredStats read_stored_stats(const std::string& path) {
       if (f.exists(masks[m])) s.masks[m] = f.strings(masks[m], -1);
   }
   // the skeleton and clip table, validated as every command validates them
-  s.header = read_header_without_frames(path, static_cast<std::int64_t>(s.frames.status.size()));
+  s.header = read_header_without_frames(path, frames);
   const auto joints = static_cast<std::int32_t>(s.header.num_joints());
   for (std::size_t i = 0; i < s.pairs.a.size(); ++i)
     if (s.pairs.a[i] < 0 || s.pairs.a[i] >= joints || s.pairs.b[i] < 0 || s.pairs.b[i] >= joints)

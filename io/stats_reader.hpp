@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/frame_stats.hpp"
@@ -14,11 +15,39 @@
 
 namespace declash::io {
 
+// Memory for a per-frame column that libhdf5 fills: never zeroed first, and a large one is advised
+// MADV_HUGEPAGE, because first-touching fresh 4 KiB pages costs more here than reading the column
+// (DESIGN §5: ~12 us per page, ~0.26 us per 4 KiB with huge pages).
+void* allocate_column_bytes(std::size_t bytes);
+void free_column_bytes(void* p, std::size_t bytes) noexcept;
+
+template <class T>
+struct ColumnAllocator {
+  using value_type = T;
+  ColumnAllocator() = default;
+  template <class U>
+  ColumnAllocator(const ColumnAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(allocate_column_bytes(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { free_column_bytes(p, n * sizeof(T)); }
+  template <class U>
+  void construct(U* p) noexcept {  // default-initialised: left as the allocation found it
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  template <class U>
+  bool operator==(const ColumnAllocator<U>&) const noexcept { return true; }
+};
+template <class T>
+using Column = std::vector<T, ColumnAllocator<T>>;
+
 struct FrameStatsColumns {  // [N] each
-  std::vector<float> energy_before, energy_after;            // m^2
-  std::vector<float> penetration_before, penetration_after;  // deepest, m
-  std::vector<float> rotation_change;                        // rad
-  std::vector<std::uint8_t> status;                          // engine::FrameStatus values
+  Column<float> energy_before, energy_after;            // m^2
+  Column<float> penetration_before, penetration_after;  // deepest, m
+  Column<float> rotation_change;                        // rad
+  Column<std::uint8_t> status;                          // engine::FrameStatus values
 };
 
 struct ClipStatsColumns {  // [K] each
@@ -48,6 +77,8 @@ struct StoredStats {
 
 // Everything above from the file at path. Throws io::Error (bad_data) naming the dataset when a column
 // is missing or has the wrong class or length; missing_input when the file cannot be read.
-StoredStats read_stored_stats(const std::string& path);
+// frame_columns = false: the per-frame columns are checked (class, length) and their chunk indexes
+// walked, but not read (left empty): what the preflight child parses before the report reads them.
+StoredStats read_stored_stats(const std::string& path, bool frame_columns = true);
 
 }  // namespace declash::io

@@ -8,6 +8,30 @@
 namespace declash::report {
 
 std::string px(double value) {
+  // the same text as the printf below, without printf (a 1 M-frame report draws about a million):
+  // r = n / 10 is printed to one decimal exactly as n's digits
+  const double tenths = std::round(value * 10.0);
+  if (std::fabs(tenths) < 1e15) {
+    auto n = static_cast<long long>(tenths);
+    if (n == 0) return "0";
+    char text[24];
+    char* end = text + sizeof text;
+    char* p = end;
+    const bool negative = n < 0;
+    unsigned long long u = negative ? 0ull - static_cast<unsigned long long>(n) : static_cast<unsigned long long>(n);
+    const unsigned digit = static_cast<unsigned>(u % 10);
+    u /= 10;
+    if (digit != 0) {
+      *--p = static_cast<char>('0' + digit);
+      *--p = '.';
+    }
+    do {
+      *--p = static_cast<char>('0' + u % 10);
+      u /= 10;
+    } while (u != 0);
+    if (negative) *--p = '-';
+    return std::string(p, static_cast<std::size_t>(end - p));
+  }
   double r = std::round(value * 10.0) / 10.0;
   if (r == 0.0 || !std::isfinite(r)) r = 0.0;  // no "-0"; a non-finite coordinate is drawn at 0
   char text[32];
