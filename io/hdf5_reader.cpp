@@ -545,7 +545,11 @@ Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(s
     (void)h5::error_stack();
     throw Error(ErrorKind::bad_data, path + ": not an HDF5 file");
   }
-  impl.file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), ErrorKind::bad_data, path,
+  // a reader of sampled frames (the report's) reads each frame's own bytes: without a sieve buffer,
+  // libhdf5 would read 64 KiB around every single frame of an unfiltered chunk
+  const Handle fapl = h5::check_handle(H5Pcreate(H5P_FILE_ACCESS), ErrorKind::bad_data, path, "cannot create a plist");
+  if (!direct_rotations) h5::check(H5Pset_sieve_buf_size(fapl.get(), 0), ErrorKind::bad_data, path, "cannot size the sieve buffer");
+  impl.file = h5::check_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), ErrorKind::bad_data, path,
                                "cannot open the HDF5 file (truncated or corrupt)");
 
   const Validator v(impl.path, impl.file.get(), static_cast<std::uint64_t>(std::filesystem::file_size(path, ec)));

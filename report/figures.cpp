@@ -30,16 +30,19 @@ double legend(Svg& svg, double x, double y, const std::string& style, const std:
 // the closed outline of an envelope: the max edge left to right, the min edge back
 std::string envelope_path(const std::vector<EnvelopeBucket>& e, const Scale& x, const Scale& y) {
   std::string d;
+  d.reserve(e.size() * 40 + 1);  // appended in place: no temporary strings per bucket
   for (std::size_t b = 0; b < e.size(); ++b) {
     const double x0 = x(static_cast<double>(e[b].first)), x1 = x(static_cast<double>(e[b].end));
     const double v = y(static_cast<double>(e[b].max) * kMm);
-    d += (b == 0 ? "M" : "L") + px(x0) + " " + px(v) + "H" + px(x1);
+    ((d += (b == 0 ? 'M' : 'L')) += px(x0)) += ' ';
+    ((d += px(v)) += 'H') += px(x1);
   }
   for (std::size_t b = e.size(); b-- > 0;) {
     const double x0 = x(static_cast<double>(e[b].first)), x1 = x(static_cast<double>(e[b].end));
-    d += "L" + px(x1) + " " + px(y(static_cast<double>(e[b].min) * kMm)) + "H" + px(x0);
+    ((d += 'L') += px(x1)) += ' ';
+    ((d += px(y(static_cast<double>(e[b].min) * kMm))) += 'H') += px(x0);
   }
-  return d + "Z";
+  return d += 'Z';
 }
 
 // a colour from white (0) to dark red (1)

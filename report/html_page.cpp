@@ -155,7 +155,8 @@ void timelines_section(std::string& out, const ReportModel& m) {
            with_commas(c.colliding_before) + (m.repaired ? " before, " + with_commas(c.colliding_after) + " after" : "") +
            "; deepest " + length_text(static_cast<double>(c.max_penetration_before)) +
            (c.worst_pair.empty() ? std::string() : " (" + html_escape(c.worst_pair) + ")") + ". <a href=\"#clips\">back to the table</a></p>";
-    out += timeline_svg(m, c) + "</section>";
+    out += timeline_svg(m, c);
+    out += "</section>";
   }
   out += "</section>";
 }
@@ -164,7 +165,7 @@ void timelines_section(std::string& out, const ReportModel& m) {
 
 std::string render_report_html(const ReportModel& m) {
   std::string out;
-  out.reserve(1 << 20);
+  out.reserve((std::size_t{1} << 20) + 24 * 1024 * m.clips.size());  // the timelines are most of it: ~20 KB a clip
   out += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>declash report: " + html_escape(m.file) +
          "</title>" + kStyle + "</head><body>\n";
   out += "<h1>declash report: " + html_escape(m.file) + "</h1><p>" +

@@ -69,7 +69,10 @@ void Svg::vertical_text(double x, double y, const std::string& text) {
            ") rotate(-90)\">" + html_escape(text) + "</text>";
 }
 
-void Svg::path(const std::string& d, const std::string& style) { body_ += "<path d=\"" + d + "\" " + style + "/>"; }
+void Svg::path(const std::string& d, const std::string& style) {
+  (((body_ += "<path d=\"") += d) += "\" ") += style;
+  body_ += "/>";
+}
 
 std::string Svg::str() const {
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"" + class_ + "\" width=\"" + px(width_) + "\" height=\"" +
