@@ -216,12 +216,25 @@ std::vector<std::int64_t> pick_deepest(const io::FrameStatsColumns& f, int wante
       run.push_back(joins ? run.back() : static_cast<std::int64_t>(run.size()));
       colliding.push_back(static_cast<std::int64_t>(i));
     }
-  std::vector<std::size_t> order(colliding.size());
-  std::iota(order.begin(), order.end(), 0);
   auto deeper = [&](std::size_t a, std::size_t b) {
     const float pa = f.penetration_before[at(colliding[a])], pb = f.penetration_before[at(colliding[b])];
     return pa != pb ? pa > pb : a < b;
   };
+  // the first pass picks the first frame of each stretch in depth order, which is the stretch's own
+  // deepest: with enough stretches that is all, and only the stretches' deepest frames need sorting
+  // (not every colliding frame: a million of them in a 10 M-frame file)
+  std::vector<std::size_t> best;  // per stretch, its deepest colliding frame (index into colliding)
+  for (std::size_t c = 0; c < colliding.size(); ++c)
+    if (c == 0 || run[c] != run[c - 1]) best.push_back(c);
+    else if (deeper(c, best.back())) best.back() = c;
+  if (wanted >= 0 && best.size() >= static_cast<std::size_t>(wanted)) {
+    std::partial_sort(best.begin(), best.begin() + wanted, best.end(), deeper);
+    std::vector<std::int64_t> frames;
+    for (int i = 0; i < wanted; ++i) frames.push_back(colliding[best[static_cast<std::size_t>(i)]]);
+    return frames;
+  }
+  std::vector<std::size_t> order(colliding.size());
+  std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), deeper);
   std::vector<std::size_t> picked;
   for (const std::int64_t spacing : {std::int64_t{-1}, std::int64_t{30}, std::int64_t{1}}) {
