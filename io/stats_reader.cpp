@@ -68,11 +68,13 @@ class StatsFile {
       fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
     Values values;
     if (!read) {  // the chunk index only: H5Dget_num_chunks parses every index node
+      // a clean libhdf5 failure here is left for the reading run to report, with its own message (as
+      // io/hdf5_metadata_walk.hpp does); only what libhdf5 does to the process matters in the preflight
       hsize_t chunks = 0;
-      const Handle space = h5::check_handle(H5Dget_space(dataset.get()), ErrorKind::bad_data, where(object), "no dataspace");
-      if (H5Pget_layout(Handle(H5Dget_create_plist(dataset.get())).get()) == H5D_CHUNKED)
-        h5::check(H5Dget_num_chunks(dataset.get(), space.get(), &chunks), ErrorKind::bad_data, where(object),
-                  "cannot read the chunk index");
+      const Handle space(H5Dget_space(dataset.get())), plist(H5Dget_create_plist(dataset.get()));
+      if (space.valid() && plist.valid() && H5Pget_layout(plist.get()) == H5D_CHUNKED &&
+          H5Dget_num_chunks(dataset.get(), space.get(), &chunks) < 0)
+        (void)h5::error_stack();
       return values;
     }
     values.resize(static_cast<std::size_t>(n));

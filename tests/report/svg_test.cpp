@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
 
 #include "report/text_format.hpp"
 
@@ -16,6 +19,30 @@ TEST(Svg, CoordinatesHaveOneDecimalAndNoNegativeZero) {
   EXPECT_EQ(px(12.34), "12.3");
   EXPECT_EQ(px(-0.04), "0");
   EXPECT_EQ(px(-1.26), "-1.3");
+}
+
+// px writes its digits without printf; the printf it replaced is the reference (the page's bytes must
+// not change): rounded to tenths, "%.0f" for whole numbers, "%.1f" otherwise, never "-0"
+std::string printf_px(double value) {
+  double r = std::round(value * 10.0) / 10.0;
+  if (r == 0.0 || !std::isfinite(r)) r = 0.0;
+  char text[32];  // as the code it replaced: the digits of 1e300 are cut at 31
+  std::snprintf(text, sizeof text, r == std::floor(r) ? "%.0f" : "%.1f", r);
+  return text;
+}
+
+TEST(Svg, CoordinatesMatchPrintfDigitForDigit) {
+  std::mt19937_64 rng(17);
+  SCOPED_TRACE("seed 17");
+  std::uniform_real_distribution<double> any(-2000.0, 2000.0);
+  std::uniform_int_distribution<int> tenths(-20000, 20000);
+  for (int i = 0; i < 200000; ++i) {
+    const double v = i % 3 == 0 ? any(rng) : i % 3 == 1 ? tenths(rng) / 10.0 : (tenths(rng) + 0.5) / 10.0;  // ties too
+    ASSERT_EQ(px(v), printf_px(v)) << v;
+  }
+  for (const double v : {0.0, -0.0, 0.05, -0.05, 0.04999, 99.95, -99.95, 1e14, -1e14, 3e15, 1e300, -1e300,
+                         std::nan(""), HUGE_VAL, -HUGE_VAL, 1e-300})
+    EXPECT_EQ(px(v), printf_px(v)) << v;
 }
 
 TEST(Svg, TicksAreRoundAndWithinTheRange) {
