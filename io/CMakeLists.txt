@@ -9,7 +9,11 @@ add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
-target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB declash_warnings)
+# libdeflate (libdeflate-dev) inflates gzip HDF5 chunks on the pipeline's workers (io/deflate_chunks):
+# 1.5-2.5x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE
+                      declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")
 

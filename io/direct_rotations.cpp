@@ -10,6 +10,7 @@
 
 #include "io/error.hpp"
 #include "io/hdf5_handle.hpp"
+#include "io/hdf5_reader.hpp"
 
 namespace declash::io {
 namespace {
@@ -31,33 +32,92 @@ bool stored_as_float32_le(hid_t dataset) {
   return type.valid() && H5Tequal(type.get(), H5T_IEEE_F32LE) > 0;
 }
 
+// the dataset's dimensions, or empty on failure
+std::vector<hsize_t> dimensions(hid_t dataset) {
+  const Handle space(H5Dget_space(dataset));
+  const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
+  if (rank < 1 || rank > 8) return {};
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) != rank) return {};
+  return dims;
+}
+
+// The pipeline when it is one this class decodes: none, deflate, or shuffle (of 4-byte elements) then
+// deflate; false for anything else (fletcher32, szip, n-bit, scale-offset, plugins, other orders).
+bool decodable_pipeline(hid_t dcpl, ChunkPipeline& pipeline) {
+  const int filters = H5Pget_nfilters(dcpl);
+  if (filters < 0 || filters > 2) return false;
+  H5Z_filter_t ids[2] = {H5Z_FILTER_NONE, H5Z_FILTER_NONE};
+  unsigned first_value[2] = {0, 0};
+  std::size_t value_counts[2] = {0, 0};
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0, config = 0, values[8] = {0};
+    std::size_t value_count = 8;
+    ids[i] = H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &value_count, values, 0, nullptr, &config);
+    first_value[i] = values[0];
+    value_counts[i] = value_count;
+  }
+  pipeline = ChunkPipeline{};
+  if (filters == 0) return true;
+  if (filters == 1 && ids[0] == H5Z_FILTER_DEFLATE) {
+    pipeline.deflate = true;
+    return true;
+  }
+  // the shuffle's element size is set from the type when the dataset is created: float32's 4
+  if (filters == 2 && ids[0] == H5Z_FILTER_SHUFFLE && ids[1] == H5Z_FILTER_DEFLATE && value_counts[0] >= 1 &&
+      first_value[0] == sizeof(float)) {
+    pipeline.shuffle = pipeline.deflate = true;
+    pipeline.element_bytes = sizeof(float);
+    return true;
+  }
+  return false;
+}
+
 // frames [begin, begin + count) through libhdf5, for the proof in try_open
-bool read_through_hdf5(hid_t dataset, std::int64_t begin, std::int64_t count, int joints, float* out) {
-  const hsize_t start[3] = {static_cast<hsize_t>(begin), 0, 0};
-  const hsize_t extent[3] = {static_cast<hsize_t>(count), static_cast<hsize_t>(joints), 4};
+bool read_through_hdf5(hid_t dataset, std::int64_t begin, std::int64_t count, const std::vector<hsize_t>& dims,
+                       float* out) {
+  std::vector<hsize_t> start(dims.size(), 0), extent = dims;
+  start[0] = static_cast<hsize_t>(begin);
+  extent[0] = static_cast<hsize_t>(count);
+  const int rank = static_cast<int>(dims.size());
   const Handle file_space(H5Dget_space(dataset));
-  const Handle memory_space(H5Screate_simple(3, extent, nullptr));
+  const Handle memory_space(H5Screate_simple(rank, extent.data(), nullptr));
   return file_space.valid() && memory_space.valid() &&
-         H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr) >= 0 &&
+         H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr) >= 0 &&
          H5Dread(dataset, H5T_NATIVE_FLOAT, memory_space.get(), file_space.get(), H5P_DEFAULT, out) >= 0;
 }
 
 }  // namespace
 
-DirectRotations::DirectRotations(std::string path, int fd, std::int64_t frames, int joints)
-    : path_(std::move(path)), fd_(fd), frames_(frames), frame_bytes_(static_cast<std::size_t>(joints) * 4 * sizeof(float)) {}
+DirectRotations::DirectRotations(std::string path, std::string name, int fd, std::int64_t frames, std::size_t row_floats)
+    : path_(std::move(path)), name_(std::move(name)), fd_(fd), frames_(frames), frame_bytes_(row_floats * sizeof(float)) {}
 
 DirectRotations::~DirectRotations() { ::close(fd_); }
 
 std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& path, hid_t dataset, std::int64_t frames,
                                                            int joints) {
-  if (frames <= 0 || joints <= 0 || !stored_as_float32_le(dataset) || user_block(dataset) != 0) return nullptr;
+  if (joints <= 0) return nullptr;
+  return try_open(path, dataset, "/frames/local_rotation", frames, static_cast<std::size_t>(joints) * 4);
+}
+
+std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& path, hid_t dataset, const std::string& name,
+                                                           std::int64_t frames, std::size_t row_floats) {
+  if (frames <= 0 || row_floats == 0 || !stored_as_float32_le(dataset) || user_block(dataset) != 0) return nullptr;
+  const std::vector<hsize_t> dims = dimensions(dataset);
+  if (dims.empty() || dims[0] != static_cast<hsize_t>(frames)) return nullptr;
+  std::size_t row = 1;
+  for (std::size_t i = 1; i < dims.size(); ++i) row *= static_cast<std::size_t>(dims[i]);
+  if (row != row_floats) return nullptr;
   const Handle dcpl(H5Dget_create_plist(dataset));
-  if (!dcpl.valid() || H5Pget_nfilters(dcpl.get()) != 0) return nullptr;
+  ChunkPipeline pipeline;
+  if (!dcpl.valid() || !decodable_pipeline(dcpl.get(), pipeline)) return nullptr;
+  const bool filtered = H5Pget_nfilters(dcpl.get()) > 0;
+  const unsigned all_filters = (1u << H5Pget_nfilters(dcpl.get())) - 1;
 
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return nullptr;
-  std::unique_ptr<DirectRotations> direct(new DirectRotations(path, fd, frames, joints));
+  std::unique_ptr<DirectRotations> direct(new DirectRotations(path, name, fd, frames, row_floats));
+  direct->pipeline_ = pipeline;
   struct stat st {};
   if (::fstat(fd, &st) != 0) return nullptr;
   const auto file_size = static_cast<std::uint64_t>(st.st_size);
@@ -67,54 +127,71 @@ std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& pa
   };
 
   const H5D_layout_t layout = H5Pget_layout(dcpl.get());
-  if (layout == H5D_CONTIGUOUS) {
+  if (layout == H5D_CONTIGUOUS && !filtered) {
     const haddr_t address = H5Dget_offset(dataset);
     if (!inside(address, static_cast<std::uint64_t>(frames) * frame_bytes)) return nullptr;
     direct->contiguous_address_ = address;
   } else if (layout == H5D_CHUNKED) {
-    hsize_t chunk[3] = {0, 0, 0};
-    if (H5Pget_chunk(dcpl.get(), 3, chunk) != 3 || chunk[0] == 0 || chunk[1] != static_cast<hsize_t>(joints) ||
-        chunk[2] != 4)
+    std::vector<hsize_t> chunk(dims.size(), 0);
+    if (H5Pget_chunk(dcpl.get(), static_cast<int>(dims.size()), chunk.data()) != static_cast<int>(dims.size()) ||
+        chunk[0] == 0)
       return nullptr;
+    for (std::size_t i = 1; i < dims.size(); ++i)
+      if (chunk[i] != dims[i]) return nullptr;  // a chunk must hold whole rows
     const auto chunk_frames = static_cast<std::int64_t>(chunk[0]);
     const std::int64_t chunks = (frames + chunk_frames - 1) / chunk_frames;
-    // all chunks allocated and inside the file needs at least chunks x chunk bytes of file: a hostile
-    // header claiming billions of frames is refused here, before one index lookup per chunk
     const std::uint64_t chunk_bytes = static_cast<std::uint64_t>(chunk_frames) * frame_bytes;
-    if (static_cast<std::uint64_t>(chunks) > file_size / chunk_bytes) return nullptr;
+    // what a stored chunk may take: exactly its bytes unfiltered; deflated, at least 1/1032 of them
+    // (deflate's best ratio) and at most a little more than them (HDF5 stores an incompressible chunk
+    // without deflate; zlib's worst case is 5 bytes per 16 KiB block and 6 bytes of frame)
+    if (chunk_bytes > std::uint64_t{1} << 30) return nullptr;
+    const std::uint64_t least_stored = filtered ? std::max<std::uint64_t>(1, chunk_bytes / kMaxDeflateRatio) : chunk_bytes;
+    const std::uint64_t most_stored = filtered ? chunk_bytes + chunk_bytes / 1024 + 64 : chunk_bytes;
+    // all chunks allocated and inside the file needs at least chunks x least_stored bytes of file: a
+    // hostile header claiming billions of frames is refused here, before one index lookup per chunk
+    if (static_cast<std::uint64_t>(chunks) > file_size / least_stored) return nullptr;
     direct->chunk_frames_ = chunk_frames;
-    direct->chunk_address_.resize(static_cast<std::size_t>(chunks));
+    direct->chunk_.resize(static_cast<std::size_t>(chunks));
+    std::vector<hsize_t> offset(dims.size(), 0);
     for (std::int64_t k = 0; k < chunks; ++k) {
-      const hsize_t offset[3] = {static_cast<hsize_t>(k * chunk_frames), 0, 0};
+      offset[0] = static_cast<hsize_t>(k * chunk_frames);
       unsigned filter_mask = 0;
       haddr_t address = HADDR_UNDEF;
       hsize_t size = 0;
-      if (H5Dget_chunk_info_by_coord(dataset, offset, &filter_mask, &address, &size) < 0 ||
-          size != static_cast<hsize_t>(chunk_frames) * frame_bytes || !inside(address, size))
+      if (H5Dget_chunk_info_by_coord(dataset, offset.data(), &filter_mask, &address, &size) < 0 ||
+          size < least_stored || size > most_stored || !inside(address, size) || (filter_mask & ~all_filters) != 0)
         return nullptr;  // unallocated (fill values), odd or corrupt: libhdf5 knows what to do
-      direct->chunk_address_[static_cast<std::size_t>(k)] = address;
+      Chunk& c = direct->chunk_[static_cast<std::size_t>(k)];
+      c.address = address;
+      c.bytes = static_cast<std::uint32_t>(size);
+      c.mask = filter_mask;
+      if (direct->stored_plain(c) && size != chunk_bytes) return nullptr;
     }
   } else {
     return nullptr;
   }
 
   // proof: the first and the last frame read both ways are the same bytes
-  const std::size_t floats = static_cast<std::size_t>(joints) * 4;
-  std::vector<float> mine(floats), theirs(floats);
+  std::vector<float> mine(row_floats), theirs(row_floats);
   for (const std::int64_t f : {std::int64_t{0}, frames - 1}) {
     try {
       direct->read(f, 1, mine.data());
     } catch (const Error&) {
       return nullptr;
     }
-    if (!read_through_hdf5(dataset, f, 1, joints, theirs.data()) ||
-        std::memcmp(mine.data(), theirs.data(), floats * sizeof(float)) != 0)
+    if (!read_through_hdf5(dataset, f, 1, dims, theirs.data()) ||
+        std::memcmp(mine.data(), theirs.data(), row_floats * sizeof(float)) != 0)
       return nullptr;
   }
   return direct;
 }
 
-void DirectRotations::read_bytes(std::uint64_t address, std::size_t bytes, char* out, std::int64_t first_frame) const {
+bool DirectRotations::stored_plain(const Chunk& c) const {
+  return !pipeline_.deflate || ((c.mask & pipeline_.deflate_bit()) != 0 && (!pipeline_.shuffle || (c.mask & pipeline_.shuffle_bit()) != 0));
+}
+
+void DirectRotations::read_bytes(std::uint64_t address, std::size_t bytes, char* out, std::int64_t first_frame,
+                                 std::int64_t chunk) const {
   std::size_t done = 0;
   while (done < bytes) {
     const ssize_t got = ::pread(fd_, out + done, bytes - done, static_cast<off_t>(address + done));
@@ -123,8 +200,9 @@ void DirectRotations::read_bytes(std::uint64_t address, std::size_t bytes, char*
       continue;
     }
     if (got < 0 && errno == EINTR) continue;
-    const std::int64_t frame = first_frame + static_cast<std::int64_t>(done / frame_bytes_);
-    throw Error(ErrorKind::bad_data, path_ + ":/frames/local_rotation: cannot read frame " + std::to_string(frame) +
+    const std::string what = chunk >= 0 ? "chunk " + std::to_string(chunk) + " (frames from " + std::to_string(first_frame) + ")"
+                                        : "frame " + std::to_string(first_frame + static_cast<std::int64_t>(done / frame_bytes_));
+    throw Error(ErrorKind::bad_data, path_ + ":" + name_ + ": cannot read " + what +
                                          (got < 0 ? std::string(" (") + std::strerror(errno) + ")"
                                                   : std::string(" (the file ends early)")));
   }
@@ -134,19 +212,37 @@ void DirectRotations::read(std::int64_t begin, std::int64_t count, float* out) c
   char* bytes = reinterpret_cast<char*>(out);
   if (chunk_frames_ == 0) {
     read_bytes(contiguous_address_ + static_cast<std::uint64_t>(begin) * frame_bytes_,
-               static_cast<std::size_t>(count) * frame_bytes_, bytes, begin);
+               static_cast<std::size_t>(count) * frame_bytes_, bytes, begin, -1);
     return;
   }
-  // one pread per chunk the range touches; chunks hold whole frames in order
+  // per chunk the range touches: one pread of the rows wanted, or of the stored chunk, then decoded
+  const std::size_t chunk_bytes = static_cast<std::size_t>(chunk_frames_) * frame_bytes_;
   std::int64_t frame = begin;
   const std::int64_t end = begin + count;
   while (frame < end) {
-    const std::int64_t chunk = frame / chunk_frames_;
-    const std::int64_t within = frame - chunk * chunk_frames_;
-    const std::int64_t take = std::min(end, (chunk + 1) * chunk_frames_) - frame;
-    read_bytes(chunk_address_[static_cast<std::size_t>(chunk)] + static_cast<std::uint64_t>(within) * frame_bytes_,
-               static_cast<std::size_t>(take) * frame_bytes_, bytes + static_cast<std::size_t>(frame - begin) * frame_bytes_,
-               frame);
+    const std::int64_t k = frame / chunk_frames_;
+    const std::int64_t within = frame - k * chunk_frames_;
+    const std::int64_t take = std::min(end, (k + 1) * chunk_frames_) - frame;
+    const Chunk& c = chunk_[static_cast<std::size_t>(k)];
+    char* target = bytes + static_cast<std::size_t>(frame - begin) * frame_bytes_;
+    const std::size_t first = static_cast<std::size_t>(within) * frame_bytes_;
+    const std::size_t wanted = static_cast<std::size_t>(take) * frame_bytes_;
+    if (stored_plain(c)) {
+      read_bytes(c.address + first, wanted, target, frame, -1);
+    } else {
+      unsigned char* stored = stored_chunk_buffer(c.bytes);
+      read_bytes(c.address, c.bytes, reinterpret_cast<char*>(stored), k * chunk_frames_, k);
+      const std::string problem = decode_chunk_bytes(pipeline_, c.mask, stored, c.bytes, chunk_bytes, first, wanted,
+                                                     reinterpret_cast<unsigned char*>(target));
+      if (!problem.empty()) {
+        const std::int64_t chunk_begin = k * chunk_frames_;
+        throw Error(ErrorKind::bad_data, path_ + ":" + name_ + ": chunk " + std::to_string(k) + " (frames [" +
+                                             std::to_string(chunk_begin) + ", " +
+                                             std::to_string(std::min(frames_, chunk_begin + chunk_frames_)) +
+                                             "), " + std::to_string(c.bytes) + " bytes at offset " +
+                                             std::to_string(c.address) + ") is corrupt: " + problem);
+      }
+    }
     frame += take;
   }
 }

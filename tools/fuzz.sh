@@ -49,6 +49,8 @@ mkdir -p "$work/corpus-bvh" "$work/corpus-npz" "$work/corpus-urdf" "$work/corpus
 # tiny generated files: both quaternion orders, gzip, both skeletons
 "$exe" generate -q -o "$work/seeds-hdf5/smpl.h5" --frames 4 --clips 1 --chunk-frames 2
 "$exe" generate -q -o "$work/seeds-hdf5/wxyz-gzip.h5" --frames 6 --clips 2 --chunk-frames 4 --quat-order wxyz --compression gzip
+# five gzip chunks, the last one partial: mutations inside the middle chunks reach io/deflate_chunks
+"$exe" generate -q -o "$work/seeds-hdf5/gzip-chunks.h5" --frames 9 --clips 2 --chunk-frames 2 --compression gzip
 "$exe" generate -q -o "$work/seeds-hdf5/robot.h5" --frames 3 --clips 1 --chunk-frames 3 --skeleton robot --colliding 1
 "$exe" repair -q "$work/seeds-hdf5/smpl.h5" -o "$work/seeds-hdf5/repaired.h5"
 

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build git
   libeigen3-dev libtbb-dev libhdf5-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libbenchmark-dev
-  libzip-dev zlib1g-dev
+  libzip-dev zlib1g-dev libdeflate-dev
   python3-h5py python3-numpy hdf5-tools
   chromium
   clang libclang-rt-14-dev

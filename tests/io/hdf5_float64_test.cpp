@@ -178,20 +178,25 @@ TEST(Hdf5Float64, ChecksumHashesTheFilesOwnValues) {
   testing::write_raw(dir.file("wide.h5"), wide);
   testing::write_raw(dir.file("wide_again.h5"), wide);
   testing::write_raw(dir.file("other.h5"), other);
-  // the same float32 numbers stored chunked and compressed (read through libhdf5, not pread)
+  // the same float32 numbers stored chunked and compressed: deflate alone (read with pread and inflated
+  // by io/deflate_chunks), and with a fletcher32 checksum (which declash leaves to libhdf5)
   RawFile gzip = testing::motion_file(data, QuatOrder::xyzw, H5T_IEEE_F32LE);
   for (const char* name : {"/frames/local_rotation", "/frames/root_translation"}) {
     gzip.dataset(name).chunk = 32;
     gzip.dataset(name).gzip = 4;
   }
   testing::write_raw(dir.file("gzip.h5"), gzip);
+  for (const char* name : {"/frames/local_rotation", "/frames/root_translation"}) gzip.dataset(name).fletcher32 = true;
+  testing::write_raw(dir.file("gzip_fletcher32.h5"), gzip);
 
   EXPECT_NE(checksum_of(dir.file("f32.h5")), checksum_of(dir.file("f64.h5")));
   EXPECT_NE(checksum_of(dir.file("wide.h5")), checksum_of(dir.file("other.h5")));
   EXPECT_EQ(checksum_of(dir.file("wide.h5")), checksum_of(dir.file("wide_again.h5")));
   EXPECT_EQ(checksum_of(dir.file("f32.h5")), checksum_of(dir.file("gzip.h5")));
+  EXPECT_EQ(checksum_of(dir.file("f32.h5")), checksum_of(dir.file("gzip_fletcher32.h5")));
   EXPECT_TRUE(Hdf5Reader(dir.file("f32.h5")).reads_rotations_directly());
-  EXPECT_FALSE(Hdf5Reader(dir.file("gzip.h5")).reads_rotations_directly());
+  EXPECT_TRUE(Hdf5Reader(dir.file("gzip.h5")).reads_rotations_directly());
+  EXPECT_FALSE(Hdf5Reader(dir.file("gzip_fletcher32.h5")).reads_rotations_directly());
 }
 
 // The skeleton part of the checksum is the stored bytes too: float64 offsets that differ below float32

@@ -68,8 +68,9 @@ TEST(Hdf5Reader, ReadsRawFilesExactlyInBothOrdersAndPrecisions) {
         const std::string path = write_file(dir, raw);
         Hdf5Reader reader(path);
         EXPECT_EQ(reader.quat_order(), order);
-        // unfiltered float32 is read with pread (io/direct_rotations.hpp), anything else through libhdf5
-        EXPECT_EQ(reader.reads_rotations_directly(), type == H5T_IEEE_F32LE && gzip < 0);
+        // float32, unfiltered or shuffle + gzip, is read with pread (io/direct_rotations.hpp) and inflated
+        // by io/deflate_chunks; float64 through libhdf5
+        EXPECT_EQ(reader.reads_rotations_directly(), type == H5T_IEEE_F32LE);
         expect_header_equal(reader.header(), data.header);
 
         // uneven blocks that straddle chunk boundaries must reassemble the source exactly, in wxyz

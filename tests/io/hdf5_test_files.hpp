@@ -104,6 +104,7 @@ struct RawDataset {
   hsize_t chunk = 0;                 // chunk length along dims[0]; 0: contiguous
   int gzip = -1;
   bool shuffle = false;
+  bool fletcher32 = false;           // a checksum filter after the others (declash decodes none itself)
 };
 
 // One attribute of a raw file: a string (is_string) or a scalar number of type `type`.
@@ -253,6 +254,7 @@ inline void write_raw(const std::string& path, const RawFile& raw, hid_t fapl = 
       H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
       if (d.shuffle) H5Pset_shuffle(dcpl);
       if (d.gzip >= 0) H5Pset_deflate(dcpl, static_cast<unsigned>(d.gzip));
+      if (d.fletcher32) H5Pset_fletcher32(dcpl);
     }
     if (d.is_string) {
       std::size_t longest = 0;
