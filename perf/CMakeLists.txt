@@ -10,6 +10,14 @@ target_link_libraries(declash_bench_kernels PRIVATE declash_engine declash_datas
 add_executable(declash_read_bound read_bound.cpp)
 target_link_libraries(declash_read_bound PRIVATE HDF5::HDF5 declash_warnings)
 
+# the bound set by inflating a gzip file's chunks on one core: zlib (libhdf5's) vs libdeflate (io/deflate_chunks)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DECLASH_PERF_LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(ZLIB REQUIRED)
+add_executable(declash_inflate_bound inflate_bound.cpp)
+target_link_libraries(declash_inflate_bound PRIVATE declash_io HDF5::HDF5 PkgConfig::DECLASH_PERF_LIBDEFLATE ZLIB::ZLIB
+                      declash_warnings)
+
 # what the preflight child of io/hdf5_preflight.hpp costs on a file, beside the in-process open
 add_executable(declash_preflight_cost preflight_cost.cpp)
 target_link_libraries(declash_preflight_cost PRIVATE declash_io declash_warnings)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "io/deflate_chunks.hpp"
@@ -302,6 +303,26 @@ TEST(DirectRotations, OtherFiltersAreLeftToLibhdf5) {
     reader.read(0, 50, block);
     EXPECT_EQ(block.local_rotation, data.frames.local_rotation);
     EXPECT_EQ(block.root_translation, data.frames.root_translation);
+  }
+}
+
+TEST(DirectRotations, NonFiniteRootTranslationInAGzipFileIsRefusedNamingTheFrame) {
+  // the root translations are inflated and checked on the workers (finish_read), with the same message
+  engine::MotionData data = compressible_motion(61, {50});
+  data.frames.root_translation[3 * 37 + 1] = std::numeric_limits<float>::quiet_NaN();
+  TempDir dir;
+  const std::string path = write_motion(dir, data, 16, 4, true);
+  Hdf5Reader reader(path);
+  ASSERT_TRUE(reader.reads_rotations_directly());
+  engine::FrameBlock block;
+  reader.read(0, 32, block);
+  try {
+    reader.read(30, 20, block);
+    ADD_FAILURE() << "a NaN root translation was read";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::bad_data);
+    EXPECT_NE(std::string(e.what()).find("walk.h5:/frames/root_translation: frame 37 is not finite"), std::string::npos)
+        << e.what();
   }
 }
 
