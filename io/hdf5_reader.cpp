@@ -578,9 +578,6 @@ Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(s
   }
   if (direct_rotations)
     impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
-  if (impl.direct && impl.rotation_bytes == 4)
-    impl.direct_translation =
-        DirectRotations::try_open(path, impl.translation.get(), "/frames/root_translation", header.num_frames, 3);
 
   read_clips(v, header, stored_skeleton);
   header.stored_skeleton_hash = stored_skeleton.value();
@@ -651,6 +648,21 @@ void xyzw_to_wxyz(float* q, std::size_t quats) {
 
 }  // namespace
 
+// Frames are hashed as stored (engine/pipeline/input_checksum.hpp) and handed to the engine as float32
+// (w, x, y, z). float32 rotations are hashed and reordered here, in the parallel stage (after the pread
+// of a direct read); float64 ones were already hashed and narrowed by start_read.
+void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
+  const Impl& impl = *impl_;
+  if (out.count == 0 || impl.rotation_bytes == 8) return;
+  if (impl.direct) impl.direct->read(out.begin, out.count, out.local_rotation.data());
+  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(out.count); ++f)
+    out.stored_hash[f] = engine::InputChecksum::frame_hash(out.local_rotation.data() + f * per_frame,
+                                                           per_frame * sizeof(float), out.stored_hash[f]);
+  if (impl.quat_order == QuatOrder::xyzw)
+    xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
+}
+
 namespace {
 
 [[noreturn]] void reject_root_translation(const std::string& path, std::int64_t frame, const double* t) {
@@ -661,41 +673,7 @@ namespace {
                                        (finite ? " does not fit float32 " : " is not finite ") + values);
 }
 
-// float32 root translations of frames [begin, begin + frames): each frame's hash starts from them
-void hash_and_check_roots(const std::string& path, std::int64_t begin, std::size_t frames, const float* root,
-                          std::uint64_t* hash) {
-  for (std::size_t f = 0; f < frames; ++f) hash[f] = engine::InputChecksum::root_hash(root + 3 * f, 3 * sizeof(float));
-  for (std::size_t i = 0; i < 3 * frames; ++i) {
-    if (!std::isfinite(root[i])) {
-      const std::size_t f = i / 3;
-      const double t[3] = {root[3 * f], root[3 * f + 1], root[3 * f + 2]};
-      reject_root_translation(path, begin + static_cast<std::int64_t>(f), t);
-    }
-  }
-}
-
 }  // namespace
-
-// Frames are hashed as stored (engine/pipeline/input_checksum.hpp) and handed to the engine as float32
-// (w, x, y, z). float32 rotations are hashed and reordered here, in the parallel stage (after the pread
-// of a direct read, and of the root translations when they are read directly too); float64 ones were
-// already hashed and narrowed by start_read.
-void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
-  const Impl& impl = *impl_;
-  if (out.count == 0 || impl.rotation_bytes == 8) return;
-  if (impl.direct_translation) {
-    impl.direct_translation->read(out.begin, out.count, out.root_translation.data());
-    hash_and_check_roots(impl.path, out.begin, static_cast<std::size_t>(out.count), out.root_translation.data(),
-                         out.stored_hash.data());
-  }
-  if (impl.direct) impl.direct->read(out.begin, out.count, out.local_rotation.data());
-  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(out.count); ++f)
-    out.stored_hash[f] = engine::InputChecksum::frame_hash(out.local_rotation.data() + f * per_frame,
-                                                           per_frame * sizeof(float), out.stored_hash[f]);
-  if (impl.quat_order == QuatOrder::xyzw)
-    xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
-}
 
 void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
   Impl& impl = *impl_;
@@ -720,9 +698,7 @@ void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::Fram
                                              std::to_string(i % width) + " is not finite");
   }
 
-  // root translations in their stored precision: hashed per frame, then float32 for the engine (in
-  // finish_read when they are read directly)
-  if (impl.direct_translation) return;  // and so are the quaternions
+  // root translations in their stored precision: hashed per frame, then float32 for the engine
   const std::string translation_context = impl.path + ":/frames/root_translation";
   float* root = out.root_translation.data();
   if (impl.translation_bytes == 8) {
