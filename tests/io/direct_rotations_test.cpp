@@ -307,7 +307,7 @@ TEST(DirectRotations, OtherFiltersAreLeftToLibhdf5) {
 }
 
 TEST(DirectRotations, NonFiniteRootTranslationInAGzipFileIsRefusedNamingTheFrame) {
-  // the root translations are inflated and checked on the workers (finish_read), with the same message
+  // the quaternions are inflated on the workers, the root translations still checked in the read stage
   engine::MotionData data = compressible_motion(61, {50});
   data.frames.root_translation[3 * 37 + 1] = std::numeric_limits<float>::quiet_NaN();
   TempDir dir;
