@@ -10,7 +10,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
 # libdeflate (libdeflate-dev) inflates gzip HDF5 chunks on the pipeline's workers (io/deflate_chunks):
-# 1.5-2.5x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock
+# 2.1x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE
                       declash_warnings)

@@ -5,7 +5,7 @@
 // thread count; this decodes on the calling thread, so the pipeline's workers inflate their own shards.
 //
 // Inflate is libdeflate's (libdeflate_zlib_decompress: HDF5's deflate filter writes zlib streams),
-// 1.5-2.5x zlib's inflate on these chunks (perf/RESULTS.md, "Compressed chunks on the workers").
+// 2.1x zlib's inflate on these chunks, 1.2x ISA-L's (perf/RESULTS.md, "Compressed chunks on the workers").
 // Each thread keeps one decompressor and one chunk buffer, grown to the largest chunk it has seen and
 // then reused: after the first chunk, decoding allocates nothing.
 
