@@ -217,6 +217,34 @@ void hash_core_frames(ShardSlot& slot, int joints) {
 
 }  // namespace
 
+RunSummary start_summary(const Skeleton& base, std::size_t clips, const Params& params, bool repair) {
+  RunSummary summary;
+  summary.repaired = repair;
+  summary.params = params;
+  summary.clips.resize(clips);
+  for (int k = 0; k < base.num_pairs(); ++k) {
+    PairSummary p;
+    p.name = pair_name(base, k);
+    p.capsule = k >= static_cast<int>(base.sphere_pairs.size());
+    if (!p.capsule) {
+      p.a = base.sphere_pairs[k].i;
+      p.b = base.sphere_pairs[k].j;
+    } else {
+      const BonePair bp = base.capsule_pairs[k - base.sphere_pairs.size()];
+      p.a = bp.m;
+      p.b = bp.n;
+    }
+    summary.pairs.push_back(std::move(p));
+  }
+  for (const JointPair p : base.rest_excluded_sphere_pairs)
+    summary.rest_excluded_pairs.push_back(base.joint_name[p.i] + " ~ " + base.joint_name[p.j]);
+  for (const BonePair p : base.rest_excluded_capsule_pairs) {
+    auto bone = [&](int b) { return base.joint_name[base.joint_parent[b]] + "-" + base.joint_name[b]; };
+    summary.rest_excluded_pairs.push_back(bone(p.m) + " ~ " + bone(p.n));
+  }
+  return summary;
+}
+
 int context_frames(const Params& params) { return make_method(params)->context_frames(); }
 
 std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Params& params, const PairRules& rules) {
@@ -266,30 +294,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
   const int context = runner.context();
   const std::size_t pairs = static_cast<std::size_t>(base.num_pairs());
 
-  RunSummary summary;
-  summary.repaired = options.repair;
-  summary.params = params;
-  summary.clips.resize(header.clips.size());
-  for (int k = 0; k < base.num_pairs(); ++k) {
-    PairSummary p;
-    p.name = pair_name(base, k);
-    p.capsule = k >= static_cast<int>(base.sphere_pairs.size());
-    if (!p.capsule) {
-      p.a = base.sphere_pairs[k].i;
-      p.b = base.sphere_pairs[k].j;
-    } else {
-      const BonePair bp = base.capsule_pairs[k - base.sphere_pairs.size()];
-      p.a = bp.m;
-      p.b = bp.n;
-    }
-    summary.pairs.push_back(std::move(p));
-  }
-  for (const JointPair p : base.rest_excluded_sphere_pairs)
-    summary.rest_excluded_pairs.push_back(base.joint_name[p.i] + " ~ " + base.joint_name[p.j]);
-  for (const BonePair p : base.rest_excluded_capsule_pairs) {
-    auto bone = [&](int b) { return base.joint_name[base.joint_parent[b]] + "-" + base.joint_name[b]; };
-    summary.rest_excluded_pairs.push_back(bone(p.m) + " ~ " + bone(p.n));
-  }
+  RunSummary summary = start_summary(base, header.clips.size(), params, options.repair);
 
   // the slot pool: allocated once, recycled in token order (tokens leave the serial writer in order)
   const int threads = tbb::this_task_arena::max_concurrency();

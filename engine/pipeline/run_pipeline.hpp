@@ -51,6 +51,10 @@ std::vector<Skeleton> build_clip_skeletons(const MotionHeader& header, const Par
 // frame, in frame order (declash merge replays it over the parts' per-frame statistics).
 void accumulate_frame(ClipSummary& sum, const FrameStats& s);
 
+// A run's summary before any frame: the pair table of `base` (names, kinds, joints or bones), the
+// rest-excluded pair names and `clips` empty clip summaries. Frames are added with accumulate_frame.
+RunSummary start_summary(const Skeleton& base, std::size_t clips, const Params& params, bool repair);
+
 // Frames of temporal context a repair method needs on each side of a shard (0 for seed; detection needs none).
 int context_frames(const Params& params);
 

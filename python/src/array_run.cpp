@@ -9,6 +9,8 @@
 
 #include "cli/report.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
+#include "array_check.hpp"
+#include "array_view.hpp"
 #include "errors.hpp"
 #include "gil_progress.hpp"
 
@@ -16,33 +18,6 @@ namespace py = pybind11;
 
 namespace declash::python {
 namespace {
-
-// Where the caller's values are: base pointer, element type and byte strides, read without the GIL.
-struct ArrayView {
-  const char* data = nullptr;
-  bool is_double = false;
-  std::vector<py::ssize_t> strides;
-
-  const char* address(py::ssize_t a, py::ssize_t b, py::ssize_t c) const {
-    return data + a * strides[0] + b * strides[1] + (strides.size() > 2 ? c * strides[2] : 0);
-  }
-  template <class T>
-  static T load(const char* p) {
-    T v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  // the stored value, exactly
-  double at(py::ssize_t a, py::ssize_t b, py::ssize_t c = 0) const {
-    const char* p = address(a, b, c);
-    return is_double ? load<double>(p) : static_cast<double>(load<float>(p));
-  }
-  // float32 input keeps its bits (a NaN payload too); float64 is narrowed as libhdf5 narrows it
-  float at_float(py::ssize_t a, py::ssize_t b, py::ssize_t c) const {
-    const char* p = address(a, b, c);
-    return is_double ? static_cast<float>(load<double>(p)) : load<float>(p);
-  }
-};
 
 ArrayView view_of(const py::array& a, const char* what) {
   const py::dtype type = a.dtype();
@@ -54,9 +29,6 @@ ArrayView view_of(const py::array& a, const char* what) {
   for (py::ssize_t d = 0; d < a.ndim(); ++d) v.strides.push_back(a.strides(d));
   return v;
 }
-
-// The caller's quaternion component c (0..3, in the engine's w, x, y, z) at its own position.
-int source_component(bool xyzw, int c) { return xyzw ? (c + 3) % 4 : c; }
 
 class ArraySource final : public engine::FrameSource {
  public:
@@ -79,22 +51,7 @@ class ArraySource final : public engine::FrameSource {
   void finish_read(engine::FrameBlock& out) const override {
     const int joints = header_.num_joints();
     const std::int64_t begin = out.begin;
-    float* q = out.local_rotation.data();
-    if (!rotations_.is_double && rotations_.strides[2] == 4 && rotations_.strides[1] == 16) {
-      // float32 with contiguous quaternions of a frame: the common case, one tight loop per frame
-      for (std::int64_t f = 0; f < out.count; ++f) {
-        const char* frame = rotations_.data + (begin + f) * rotations_.strides[0];
-        for (int j = 0; j < joints; ++j, q += 4) {
-          float v[4];
-          std::memcpy(v, frame + j * 16, sizeof v);
-          for (int c = 0; c < 4; ++c) q[c] = v[source_component(xyzw_, c)];
-        }
-      }
-    } else {
-      for (std::int64_t f = 0; f < out.count; ++f)
-        for (int j = 0; j < joints; ++j)
-          for (int c = 0; c < 4; ++c) *q++ = rotations_.at_float(begin + f, j, source_component(xyzw_, c));
-    }
+    convert_frames(rotations_, xyzw_, joints, begin, out.count, out.local_rotation.data());
     for (std::int64_t f = 0; f < out.count; ++f)
       for (int c = 0; c < 3; ++c)
         out.root_translation[static_cast<std::size_t>(f * 3 + c)] =
@@ -208,11 +165,64 @@ py::array_t<T> vector_array(std::int64_t n) {
   return py::array_t<T>(static_cast<py::ssize_t>(n));
 }
 
+// The file pipeline over the arrays (repair, and check when asked for it).
+engine::RunSummary run_pipeline_on_arrays(ArraySource& source, ArraySink& sink, const cli::ResolvedModel& model,
+                                          const cli::RunOptions& options, bool repair) {
+  engine::PipelineOptions pipeline;
+  pipeline.repair = repair;
+  pipeline.threads = options.threads;
+  pipeline.batch_frames = options.batch_frames;
+  pipeline.shard_frames = options.shard_frames;
+  pipeline.shapes = model.custom ? &model.skeleton : nullptr;
+  pipeline.pair_rules = model.rules;
+  pipeline.progress = gil_progress(py::none());
+  engine::RunSummary summary;
+  {
+    py::gil_scoped_release release;
+    // the workers are joined before returning, so a later fork (the HDF5 preflight) finds none
+    tbb::task_scheduler_handle workers{tbb::attach{}};
+    summary = engine::run_pipeline(source, sink, options.params, pipeline);
+    (void)tbb::finalize(workers, std::nothrow);
+  }
+  return summary;
+}
+
+py::dict result_dict(const engine::RunSummary& summary, bool repair, const py::array& status, const py::array& energy_before,
+                     const py::array& penetration_before, const py::array& rotations_out, const py::array& energy_after,
+                     const py::array& penetration_after, const py::array& steps, const py::array& rotation_change) {
+  py::dict result;
+  result["status"] = status;
+  result["energy_before"] = energy_before;
+  result["penetration_before"] = penetration_before;
+  if (repair) {
+    result["rotations"] = rotations_out;
+    result["energy_after"] = energy_after;
+    result["penetration_after"] = penetration_after;
+    result["steps"] = steps;
+    result["rotation_change"] = rotation_change;
+  }
+  py::list pairs;
+  for (const engine::PairSummary& p : summary.pairs) {
+    py::dict pair;
+    pair["name"] = p.name;
+    pair["kind"] = p.capsule ? "capsule" : "sphere";
+    pair["a"] = p.a;
+    pair["b"] = p.b;
+    pair["frames_before"] = p.frames_before;
+    if (repair) pair["frames_after"] = p.frames_after;
+    pairs.append(pair);
+  }
+  result["pairs"] = pairs;
+  const cli::ReportContext context{repair ? "repair" : "check", "<arrays>", ""};
+  result["summary_json"] = cli::format_json_summary(summary, context);
+  return result;
+}
+
 }  // namespace
 
 py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& rotations, const py::object& root_translation,
                        const py::object& clips, const std::string& quat_order, double fps, RunKind kind,
-                       const py::kwargs& params) {
+                       const py::kwargs& params, ArrayPath path) {
   PythonRunOptions python_options = run_options_from_kwargs(params, kind);
   cli::RunOptions& options = python_options.run;
   if (quat_order != "xyzw" && quat_order != "wxyz")
@@ -264,49 +274,17 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
   const bool seed_method = repair && options.params.method == engine::Method::seed;
   cli::ResolvedModel model = cli::resolve_model(python_options.model, skeleton, options.params, !seed_method);
   cli::add_rigid_pairs(source, model, options.params);
-  engine::PipelineOptions pipeline;
-  pipeline.repair = repair;
-  pipeline.threads = options.threads;
-  pipeline.batch_frames = options.batch_frames;
-  pipeline.shard_frames = options.shard_frames;
-  pipeline.shapes = model.custom ? &model.skeleton : nullptr;
-  pipeline.pair_rules = model.rules;
-  pipeline.progress = gil_progress(py::none());
   engine::RunSummary summary;
-  {
-    py::gil_scoped_release release;
-    // the workers are joined before returning, so a later fork (the HDF5 preflight) finds none
-    tbb::task_scheduler_handle workers{tbb::attach{}};
-    summary = engine::run_pipeline(source, sink, options.params, pipeline);
-    (void)tbb::finalize(workers, std::nothrow);
+  if (!repair && path == ArrayPath::direct) {
+    const CheckOutputs direct{status.mutable_data(), energy_before.mutable_data(), penetration_before.mutable_data()};
+    summary = check_arrays(source.header(), model.custom ? model.skeleton : skeleton, model.rules, options.params, input,
+                           root_translation.is_none() ? nullptr : &root, xyzw, options.threads, options.batch_frames,
+                           direct);
+  } else {
+    summary = run_pipeline_on_arrays(source, sink, model, options, repair);
   }
-
-  py::dict result;
-  result["status"] = status;
-  result["energy_before"] = energy_before;
-  result["penetration_before"] = penetration_before;
-  if (repair) {
-    result["rotations"] = rotations_out;
-    result["energy_after"] = energy_after;
-    result["penetration_after"] = penetration_after;
-    result["steps"] = steps;
-    result["rotation_change"] = rotation_change;
-  }
-  py::list pairs;
-  for (const engine::PairSummary& p : summary.pairs) {
-    py::dict pair;
-    pair["name"] = p.name;
-    pair["kind"] = p.capsule ? "capsule" : "sphere";
-    pair["a"] = p.a;
-    pair["b"] = p.b;
-    pair["frames_before"] = p.frames_before;
-    if (repair) pair["frames_after"] = p.frames_after;
-    pairs.append(pair);
-  }
-  result["pairs"] = pairs;
-  const cli::ReportContext context{repair ? "repair" : "check", "<arrays>", ""};
-  result["summary_json"] = cli::format_json_summary(summary, context);
-  return result;
+  return result_dict(summary, repair, status, energy_before, penetration_before, rotations_out, energy_after,
+                     penetration_after, steps, rotation_change);
 }
 
 }  // namespace declash::python

@@ -21,6 +21,16 @@ void bind_arrays(py::module_& m) {
       },
       py::arg("skeleton"), py::arg("rotations"), py::arg("root_translation") = py::none(), py::arg("clips") = py::none(),
       py::arg("quat_order") = "xyzw", py::arg("fps") = 30.0);
+  // the same check through the file pipeline: for the tests that compare it with the direct path
+  m.def(
+      "_check_pipeline",
+      [](const engine::SkeletonSpec& skeleton, const py::array& rotations, const py::object& root_translation,
+         const py::object& clips, const std::string& quat_order, double fps, const py::kwargs& params) {
+        return run_on_arrays(skeleton, rotations, root_translation, clips, quat_order, fps, RunKind::check, params,
+                             ArrayPath::pipeline);
+      },
+      py::arg("skeleton"), py::arg("rotations"), py::arg("root_translation") = py::none(), py::arg("clips") = py::none(),
+      py::arg("quat_order") = "xyzw", py::arg("fps") = 30.0);
   m.def(
       "_repair",
       [](const engine::SkeletonSpec& skeleton, const py::array& rotations, const py::object& root_translation,
