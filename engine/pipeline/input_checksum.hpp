@@ -80,23 +80,28 @@ class InputChecksum {
   static std::uint64_t frame_hash(const void* rotation, std::size_t rotation_bytes, std::uint64_t root_hash) {
     constexpr std::uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
     const auto* bytes = static_cast<const unsigned char*>(rotation);
-    std::uint64_t lane[4] = {kBasis, kBasis ^ 1, kBasis ^ 2, kBasis ^ 3};
+    // the lanes are locals, not an array, so that they stay in registers
+    std::uint64_t l0 = kBasis, l1 = kBasis ^ 1, l2 = kBasis ^ 2, l3 = kBasis ^ 3;
+    auto word = [bytes](std::size_t i) {
+      std::uint64_t w;
+      std::memcpy(&w, bytes + 8 * i, sizeof w);
+      return w;
+    };
     const std::size_t words = rotation_bytes / 8;
     std::size_t i = 0;
     for (; i + 4 <= words; i += 4) {
-      std::uint64_t w[4];
-      std::memcpy(w, bytes + 8 * i, sizeof w);
-      for (std::size_t k = 0; k < 4; ++k) lane[k] = (lane[k] ^ w[k]) * kPrime;
+      l0 = (l0 ^ word(i)) * kPrime;
+      l1 = (l1 ^ word(i + 1)) * kPrime;
+      l2 = (l2 ^ word(i + 2)) * kPrime;
+      l3 = (l3 ^ word(i + 3)) * kPrime;
     }
-    for (; i < words; ++i) {
-      std::uint64_t w;
-      std::memcpy(&w, bytes + 8 * i, sizeof w);
-      lane[i % 4] = (lane[i % 4] ^ w) * kPrime;
-    }
-    StreamHash h;
-    h.add_bytes(lane, sizeof lane);
-    h.add_bytes(&root_hash, sizeof root_hash);
-    return h.value();
+    if (i < words) l0 = (l0 ^ word(i++)) * kPrime;
+    if (i < words) l1 = (l1 ^ word(i++)) * kPrime;
+    if (i < words) l2 = (l2 ^ word(i++)) * kPrime;
+    // StreamHash over the four lanes and root_hash: five whole words, so no partial word to pad
+    std::uint64_t h = kBasis;
+    for (const std::uint64_t w : {l0, l1, l2, l3, root_hash}) h = (h ^ w) * kPrime;
+    return h;
   }
 
   // The hash of one frame's root translation as stored (3 float32 or 3 float64), for frame_hash.

@@ -51,9 +51,18 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   const std::int64_t piece = static_cast<std::int64_t>(batch) * kBatchesPerPiece;
   const std::int64_t pieces = (frames + piece - 1) / piece;
   const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
-  // the input checksum's per-frame hashes, folded in frame order at the end
-  std::unique_ptr<std::uint64_t[]> frame_hash(new std::uint64_t[static_cast<std::size_t>(frames)]);
+  // the input checksum's per-frame hashes, folded in frame order at the end; kept by the calling thread
+  // for its next call, so that repeated calls do not fault in fresh pages every time
+  thread_local std::vector<std::uint64_t> hash_buffer;
+  if (hash_buffer.size() < static_cast<std::size_t>(frames)) {
+    hash_buffer.clear();
+    hash_buffer.shrink_to_fit();
+    hash_buffer.resize(static_cast<std::size_t>(frames));
+  }
+  std::uint64_t* const frame_hash = hash_buffer.data();
   const float zeros[3] = {0.0f, 0.0f, 0.0f};
+  const std::uint64_t zero_root_hash = engine::InputChecksum::root_hash(zeros, sizeof zeros);
+  const std::size_t rotation_bytes = static_cast<std::size_t>(joints) * 4 * sizeof(float);
   const bool in_place = engine_layout(rotations, xyzw, joints) &&
                         reinterpret_cast<std::uintptr_t>(rotations.data) % alignof(float) == 0;
 
@@ -90,11 +99,13 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
         else convert_frames(rotations, xyzw, joints, begin, count, w.rotations.data());
         for (std::size_t f = 0; f < n; ++f) {
           const std::int64_t i = begin + static_cast<std::int64_t>(f);
-          float t[3];
-          if (root != nullptr)
+          std::uint64_t root_hash = zero_root_hash;
+          if (root != nullptr) {
+            float t[3];
             for (int c = 0; c < 3; ++c) t[c] = static_cast<float>(root->at(i, c));
-          frame_hash[static_cast<std::size_t>(i)] =
-              engine::InputChecksum::frame_hash(q + f * per_frame, joints, root != nullptr ? t : zeros);
+            root_hash = engine::InputChecksum::root_hash(t, sizeof t);
+          }
+          frame_hash[i] = engine::InputChecksum::frame_hash(q + f * per_frame, rotation_bytes, root_hash);
         }
         const std::span<engine::FrameStats> stats(w.stats.data(), n);
         w.engine->check(base, {q, n * per_frame}, stats, w.hits);
@@ -119,7 +130,7 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   // what the pipeline's writer stage adds up, in frame order (the energy sums are floating point)
   engine::InputChecksum checksum;
   checksum.add_skeleton(header);
-  for (std::int64_t i = 0; i < frames; ++i) checksum.add_frame_hash(frame_hash[static_cast<std::size_t>(i)]);
+  for (std::int64_t i = 0; i < frames; ++i) checksum.add_frame_hash(frame_hash[i]);
   summary.input_checksum = checksum.value();
   engine::ClipSegments(header).for_each(0, frames, [&](std::int64_t first, std::int64_t n, int clip) {
     for (std::int64_t i = first; i < first + n; ++i) {

@@ -52,10 +52,29 @@ template <bool Xyzw>
 void convert_contiguous(const ArrayView& v, int joints, std::int64_t begin, std::int64_t count, float* q) {
   for (std::int64_t f = 0; f < count; ++f) {
     const char* frame = v.data + (begin + f) * v.strides[0];
+    if constexpr (!Xyzw) {
+      std::memcpy(q, frame, static_cast<std::size_t>(joints) * 16);
+      q += joints * 4;
+      continue;
+    }
     for (int j = 0; j < joints; ++j, q += 4) {
+#if defined(__GNUC__)
+      // one register shuffle per quaternion (the element-wise copy compiles to scalar moves)
+      typedef float Quat4 __attribute__((vector_size(16), aligned(4)));
+      Quat4 c;
+      std::memcpy(&c, frame + j * 16, sizeof c);
+#if defined(__clang__)
+      const Quat4 r = __builtin_shufflevector(c, c, 3, 0, 1, 2);
+#else
+      typedef int Index4 __attribute__((vector_size(16)));
+      const Quat4 r = __builtin_shuffle(c, Index4{3, 0, 1, 2});
+#endif
+      std::memcpy(q, &r, sizeof r);
+#else
       float c[4];
       std::memcpy(c, frame + j * 16, sizeof c);
       for (int k = 0; k < 4; ++k) q[k] = c[source_component(Xyzw, k)];
+#endif
     }
   }
 }
