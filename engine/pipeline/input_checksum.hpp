@@ -140,6 +140,9 @@ class InputChecksum {
 
   // Frame hashes must arrive in frame order, each frame once.
   void add_frame_hash(std::uint64_t hash) { frames_.add_bytes(&hash, sizeof hash); }
+  void add_frame_hashes(const std::uint64_t* hashes, std::size_t count) {
+    frames_.add_bytes(hashes, count * sizeof(std::uint64_t));
+  }
 
   std::uint64_t value() const {
     StreamHash combined;

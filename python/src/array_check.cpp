@@ -35,7 +35,23 @@ struct Worker {
   std::vector<float> rotations;  // one piece, wxyz AoS
   std::vector<engine::FrameStats> stats;
   std::vector<std::int64_t> hits;
+  // this worker's frames per clip (the last entry: all frames), counts and maxima only: those add up in
+  // any order; the energy sums are floating point and are added in frame order afterwards
+  std::vector<engine::ClipSummary> counts;
 };
+
+// The order-independent parts of `part` into `sum`: the counts and the maxima (no energy sums).
+void add_counts(engine::ClipSummary& sum, const engine::ClipSummary& part) {
+  sum.frames += part.frames;
+  sum.colliding_before += part.colliding_before;
+  sum.colliding_after += part.colliding_after;
+  for (std::size_t k = 0; k < sum.status_count.size(); ++k) sum.status_count[k] += part.status_count[k];
+  sum.max_penetration_before = std::max(sum.max_penetration_before, part.max_penetration_before);
+  sum.max_penetration_after = std::max(sum.max_penetration_after, part.max_penetration_after);
+  sum.after_within_0p1mm += part.after_within_0p1mm;
+  sum.after_within_1mm += part.after_within_1mm;
+  sum.after_zero_energy += part.after_zero_energy;
+}
 
 }  // namespace
 
@@ -66,6 +82,7 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   const bool in_place = engine_layout(rotations, xyzw, joints) &&
                         reinterpret_cast<std::uintptr_t>(rotations.data) % alignof(float) == 0;
 
+  const engine::ClipSegments segments(header);
   const std::thread::id caller = std::this_thread::get_id();
   auto next_signal_check = std::chrono::steady_clock::now() + kSignalInterval;
   std::vector<Worker> workers;
@@ -89,6 +106,7 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
           if (!in_place) w.rotations.resize(static_cast<std::size_t>(piece) * per_frame);
           w.stats.resize(static_cast<std::size_t>(piece));
           w.hits.assign(pairs, 0);
+          w.counts.assign(summary.clips.size() + 1, engine::ClipSummary{});
         }
         const std::int64_t begin = k * piece;
         const std::int64_t count = std::min(piece, frames - begin);
@@ -115,6 +133,14 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
           out.energy[i] = stats[f].before.total;
           out.penetration[i] = stats[f].before.penetration;
         }
+        // what the pipeline's writer stage counts (accumulate_frame; its energy sums are redone below)
+        segments.for_each(begin, count, [&](std::int64_t first, std::int64_t m, int clip) {
+          for (std::int64_t i = first; i < first + m; ++i) {
+            const engine::FrameStats& st = stats[static_cast<std::size_t>(i - begin)];
+            if (clip >= 0) engine::accumulate_frame(w.counts[static_cast<std::size_t>(clip)], st);
+            engine::accumulate_frame(w.counts.back(), st);
+          }
+        });
       };
       arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, pieces, 1),
@@ -127,24 +153,29 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
     (void)tbb::finalize(scheduler, std::nothrow);
   }
 
-  // what the pipeline's writer stage adds up, in frame order (the energy sums are floating point)
+  // the input checksum: the frame hashes in frame order
   engine::InputChecksum checksum;
   checksum.add_skeleton(header);
-  for (std::int64_t i = 0; i < frames; ++i) checksum.add_frame_hash(frame_hash[i]);
+  checksum.add_frame_hashes(frame_hash, static_cast<std::size_t>(frames));
   summary.input_checksum = checksum.value();
-  engine::ClipSegments(header).for_each(0, frames, [&](std::int64_t first, std::int64_t n, int clip) {
+  // the energy sums in frame order, as the writer stage adds them; adding a zero energy leaves a sum of
+  // non-negative terms as it was, so only the colliding frames are added
+  segments.for_each(0, frames, [&](std::int64_t first, std::int64_t n, int clip) {
     for (std::int64_t i = first; i < first + n; ++i) {
-      engine::FrameStats s;
-      s.status = static_cast<engine::FrameStatus>(out.status[i]);
-      s.before.total = out.energy[i];
-      s.before.penetration = out.penetration[i];
-      s.after = s.before;
-      if (clip >= 0) engine::accumulate_frame(summary.clips[static_cast<std::size_t>(clip)], s);
-      engine::accumulate_frame(summary.total, s);
+      const float e = out.energy[i];
+      if (e == 0.0f) continue;
+      if (clip >= 0) {
+        summary.clips[static_cast<std::size_t>(clip)].energy_before += static_cast<double>(e);
+        summary.clips[static_cast<std::size_t>(clip)].energy_after += static_cast<double>(e);
+      }
+      summary.total.energy_before += static_cast<double>(e);
+      summary.total.energy_after += static_cast<double>(e);
     }
   });
   for (const Worker& w : workers) {
     if (!w.engine) continue;
+    for (std::size_t k = 0; k < summary.clips.size(); ++k) add_counts(summary.clips[k], w.counts[k]);
+    add_counts(summary.total, w.counts.back());
     for (std::size_t k = 0; k < pairs; ++k) {
       summary.pairs[k].frames_before += w.hits[k];
       summary.pairs[k].frames_after += w.hits[k];
