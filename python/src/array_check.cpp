@@ -28,6 +28,8 @@ namespace {
 constexpr int kBatchesPerPiece = 4;
 // how often the calling thread takes the GIL to look for Ctrl-C
 constexpr auto kSignalInterval = std::chrono::milliseconds(20);
+// frame hashes a calling thread keeps for its next call (8 MB)
+constexpr std::size_t kKeptHashes = std::size_t{1} << 20;
 
 // One worker slot's engine and buffers, made by the first piece that slot runs, reused for the rest.
 struct Worker {
@@ -69,6 +71,7 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   const std::size_t per_frame = static_cast<std::size_t>(joints) * 4;
   // the input checksum's per-frame hashes, folded in frame order at the end; kept by the calling thread
   // for its next call, so that repeated calls do not fault in fresh pages every time
+  // (up to kKeptHashes frames' worth: a larger buffer is released at the end of the call)
   thread_local std::vector<std::uint64_t> hash_buffer;
   if (hash_buffer.size() < static_cast<std::size_t>(frames)) {
     hash_buffer.clear();
@@ -158,6 +161,10 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   checksum.add_skeleton(header);
   checksum.add_frame_hashes(frame_hash, static_cast<std::size_t>(frames));
   summary.input_checksum = checksum.value();
+  if (hash_buffer.size() > kKeptHashes) {
+    hash_buffer.clear();
+    hash_buffer.shrink_to_fit();
+  }
   // the energy sums in frame order, as the writer stage adds them; adding a zero energy leaves a sum of
   // non-negative terms as it was, so only the colliding frames are added
   segments.for_each(0, frames, [&](std::int64_t first, std::int64_t n, int clip) {

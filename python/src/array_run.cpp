@@ -256,10 +256,13 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
   auto status = vector_array<std::uint8_t>(frames);
   auto energy_before = vector_array<float>(frames);
   auto penetration_before = vector_array<float>(frames);
-  auto energy_after = vector_array<float>(frames);
-  auto penetration_after = vector_array<float>(frames);
-  auto steps = vector_array<std::int32_t>(frames);
-  auto rotation_change = vector_array<float>(frames);
+  // the direct check writes only the three arrays it returns; the pipeline's sink writes all of them
+  const bool direct = !repair && path == ArrayPath::direct;
+  const std::int64_t sink_frames = direct ? 0 : frames;
+  auto energy_after = vector_array<float>(sink_frames);
+  auto penetration_after = vector_array<float>(sink_frames);
+  auto steps = vector_array<std::int32_t>(sink_frames);
+  auto rotation_change = vector_array<float>(sink_frames);
   py::array rotations_out;
   if (repair) rotations_out = py::array(rotations.dtype(), {static_cast<py::ssize_t>(frames), static_cast<py::ssize_t>(joints), py::ssize_t{4}});
   const ArrayOutputs outputs{status.mutable_data(), energy_before.mutable_data(), penetration_before.mutable_data(),
@@ -275,11 +278,11 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
   cli::ResolvedModel model = cli::resolve_model(python_options.model, skeleton, options.params, !seed_method);
   cli::add_rigid_pairs(source, model, options.params);
   engine::RunSummary summary;
-  if (!repair && path == ArrayPath::direct) {
-    const CheckOutputs direct{status.mutable_data(), energy_before.mutable_data(), penetration_before.mutable_data()};
+  if (direct) {
+    const CheckOutputs outputs_of_check{status.mutable_data(), energy_before.mutable_data(), penetration_before.mutable_data()};
     summary = check_arrays(source.header(), model.custom ? model.skeleton : skeleton, model.rules, options.params, input,
                            root_translation.is_none() ? nullptr : &root, xyzw, options.threads, options.batch_frames,
-                           direct);
+                           outputs_of_check);
   } else {
     summary = run_pipeline_on_arrays(source, sink, model, options, repair);
   }

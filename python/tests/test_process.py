@@ -67,6 +67,21 @@ def test_ctrl_c_interrupts_a_long_call(corpus_arrays):
     assert elapsed < 20, elapsed
 
 
+def test_ctrl_c_interrupts_a_long_check(corpus_arrays):
+    skel, rot, _, _ = corpus_arrays
+    # 8,000,000 frames that are all one frame (a zero frame stride): seconds of detection on one thread
+    many = np.lib.stride_tricks.as_strided(rot[7], shape=(8_000_000, rot.shape[1], 4), strides=(0, 16, 4))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        declash.check(skel, many, threads=1)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    # the whole check takes far longer; stopping soon after the signal shows it was the interrupt
+    assert elapsed < 20, elapsed
+
+
 def rss_bytes():
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
