@@ -44,9 +44,21 @@ def threads_now():
     return len(os.listdir("/proc/self/task"))
 
 
+def settled_threads():
+    """The thread count once a thread joined by an earlier test has left /proc too (join returns a moment
+    before the kernel thread is gone, which a loaded machine makes visible)."""
+    count = threads_now()
+    for _ in range(100):
+        time.sleep(0.01)
+        if threads_now() == count:
+            return count
+        count = threads_now()
+    return count
+
+
 def test_threads_are_bounded_by_the_argument(corpus):
     counts = []
-    base = threads_now()
+    base = settled_threads()
     declash.check_file(str(corpus), threads=1, shard_frames=1024,
                        progress=lambda done, total: counts.append(threads_now()))
     assert counts and max(counts) <= base + 1, (base, counts)
