@@ -79,6 +79,11 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
     hash_buffer.resize(static_cast<std::size_t>(frames));
   }
   std::uint64_t* const frame_hash = hash_buffer.data();
+  struct ReleaseLarge {  // also when the call is interrupted
+    ~ReleaseLarge() {
+      if (hash_buffer.size() > kKeptHashes) std::vector<std::uint64_t>().swap(hash_buffer);
+    }
+  } release_large;
   const float zeros[3] = {0.0f, 0.0f, 0.0f};
   const std::uint64_t zero_root_hash = engine::InputChecksum::root_hash(zeros, sizeof zeros);
   const std::size_t rotation_bytes = static_cast<std::size_t>(joints) * 4 * sizeof(float);
@@ -161,10 +166,6 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
   checksum.add_skeleton(header);
   checksum.add_frame_hashes(frame_hash, static_cast<std::size_t>(frames));
   summary.input_checksum = checksum.value();
-  if (hash_buffer.size() > kKeptHashes) {
-    hash_buffer.clear();
-    hash_buffer.shrink_to_fit();
-  }
   // the energy sums in frame order, as the writer stage adds them; adding a zero energy leaves a sum of
   // non-negative terms as it was, so only the colliding frames are added
   segments.for_each(0, frames, [&](std::int64_t first, std::int64_t n, int clip) {
