@@ -44,9 +44,21 @@ def threads_now():
     return len(os.listdir("/proc/self/task"))
 
 
+def settled_threads():
+    """The thread count once a thread joined by an earlier test has left /proc too (join returns a moment
+    before the kernel thread is gone, which a loaded machine makes visible)."""
+    count = threads_now()
+    for _ in range(100):
+        time.sleep(0.01)
+        if threads_now() == count:
+            return count
+        count = threads_now()
+    return count
+
+
 def test_threads_are_bounded_by_the_argument(corpus):
     counts = []
-    base = threads_now()
+    base = settled_threads()
     declash.check_file(str(corpus), threads=1, shard_frames=1024,
                        progress=lambda done, total: counts.append(threads_now()))
     assert counts and max(counts) <= base + 1, (base, counts)
@@ -64,6 +76,21 @@ def test_ctrl_c_interrupts_a_long_call(corpus_arrays):
     elapsed = time.perf_counter() - start
     timer.join()
     # the whole repair takes far longer; stopping soon after the signal shows it was the interrupt
+    assert elapsed < 20, elapsed
+
+
+def test_ctrl_c_interrupts_a_long_check(corpus_arrays):
+    skel, rot, _, _ = corpus_arrays
+    # 8,000,000 frames that are all one frame (a zero frame stride): seconds of detection on one thread
+    many = np.lib.stride_tricks.as_strided(rot[7], shape=(8_000_000, rot.shape[1], 4), strides=(0, 16, 4))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        declash.check(skel, many, threads=1)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    # the whole check takes far longer; stopping soon after the signal shows it was the interrupt
     assert elapsed < 20, elapsed
 
 
