@@ -162,7 +162,9 @@ std::string format_summary_table(const engine::RunSummary& s, const ReportContex
     if (always.size() > kWorstPairs) out << ", ...";
     out << "\n        likely cause: the pair overlaps in the rest pose, or its joints coincide; ";
     if (s.params.exclude_rest_overlaps)
-      out << "rest overlaps are already excluded,\n        so check the skeleton for coincident joints (or a smaller --rho)\n";
+      out << "rest overlaps are already excluded,\n        so check the skeleton for coincident joints, or the motion holds "
+             "the contact throughout (a hand on the hip):\n        --exclude-pair \"A B\" skips a pair, --shape-scale below 1 "
+             "(or a smaller --rho) thins the shapes\n";
     else
       out << "--exclude-rest-overlaps\n        skips pairs that overlap in the rest pose\n";
   }
