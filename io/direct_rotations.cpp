@@ -111,8 +111,9 @@ std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& pa
   const Handle dcpl(H5Dget_create_plist(dataset));
   ChunkPipeline pipeline;
   if (!dcpl.valid() || !decodable_pipeline(dcpl.get(), pipeline)) return nullptr;
-  const bool filtered = H5Pget_nfilters(dcpl.get()) > 0;
-  const unsigned all_filters = (1u << H5Pget_nfilters(dcpl.get())) - 1;
+  // decodable_pipeline accepts none, deflate, or shuffle then deflate
+  const bool filtered = pipeline.deflate;
+  const unsigned all_filters = (1u << ((pipeline.shuffle ? 1 : 0) + (pipeline.deflate ? 1 : 0))) - 1;
 
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return nullptr;
