@@ -22,3 +22,7 @@ endif()
 # programs (git, h5cc) from the build machine; libraries, headers and packages for the target only
 # where they are found through CMAKE_LIBRARY_ARCHITECTURE (the multiarch folders)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+
+# pkg-config (libzip, libdeflate) reads the arm64 .pc files only, never the build machine's
+set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig")
+set(ENV{PKG_CONFIG_PATH} "")

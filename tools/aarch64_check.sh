@@ -3,9 +3,9 @@
 #  1. installs Debian's cross compiler, qemu-user and the arm64 multiarch libraries;
 #  2. cross-builds the release preset's flags (tests on, perf off) with cmake/aarch64-linux-gnu.cmake,
 #     only what runs here: declash, engine_tests, cli_tests, portability_tests;
-#  3. checks that fork() works under this qemu-user (tools/qemu_fork_probe.c: Debian 12's qemu 7.2 has
-#     periods in which every fork child of a dynamically linked aarch64 program spins before fork()
-#     returns; declash's HDF5 preflight and the tests' process helper fork);
+#  3. checks that forking works under this qemu-user (tools/qemu_fork_probe.c: Debian 12's qemu 7.2 has
+#     periods in which every child of glibc's fork() in a dynamically linked aarch64 program spins;
+#     declash's HDF5 preflight and the tests' process helper use _Fork(), which works then);
 #  4. runs those test executables under qemu-aarch64 (the CLI and portability ones only when fork works);
 #  5. generates one corpus with both binaries and repairs it with `declash repair --method seed` with the
 #     x86-64 and the aarch64 binaries of the same commit (SOURCE_DATE_EPOCH set) and compares the files
@@ -46,7 +46,8 @@ if [ "${DECLASH_SKIP_DEPS:-0}" != 1 ]; then
   "${sudo_cmd[@]}" apt-get update -q >/dev/null
   "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends \
     g++-aarch64-linux-gnu qemu-user \
-    libtbb-dev:arm64 libspdlog-dev:arm64 libfmt-dev:arm64 libgtest-dev:arm64 libhdf5-103-1:arm64 >/dev/null
+    libtbb-dev:arm64 libspdlog-dev:arm64 libfmt-dev:arm64 libgtest-dev:arm64 libhdf5-103-1:arm64 \
+    libzip-dev:arm64 zlib1g-dev:arm64 libdeflate-dev:arm64 libpugixml-dev:arm64 >/dev/null
 fi
 
 phase "libhdf5-dev:arm64 headers"
@@ -62,21 +63,23 @@ fi
 # 2. the cross build. PRE_TEST: gtest discovery runs under qemu when ctest runs, not at every link.
 phase "cross build"
 cmake --preset release -B "$cross" --toolchain cmake/aarch64-linux-gnu.cmake \
-  -DDECLASH_BUILD_PERF=OFF -DDECLASH_BUILD_TESTS=ON -DHDF5_ROOT="$hdf5_root" \
+  -DDECLASH_BUILD_PERF=OFF -DDECLASH_BUILD_PYTHON=OFF -DDECLASH_BUILD_TESTS=ON -DHDF5_ROOT="$hdf5_root" \
   -DCMAKE_GTEST_DISCOVER_TESTS_DISCOVERY_MODE=PRE_TEST >/dev/null
 cmake --build "$cross" -j "$jobs" --target declash engine_tests cli_tests portability_tests
 file "$cross/cli/declash" | grep -q "ARM aarch64" || { echo "not an aarch64 binary: $cross/cli/declash"; exit 1; }
 
 failed=()
-# 3. does fork() work under this emulator? Three tries of a 10 s probe.
+# 3. does forking work under this emulator? glibc's fork() is probed for the record only: declash's
+# children use _Fork() (io/fork_process.hpp), and that is what must work. Three tries of a 10 s probe each.
 phase "qemu fork probe"
 aarch64-linux-gnu-gcc -O2 -o "$cross/qemu_fork_probe" tools/qemu_fork_probe.c
+timeout 60 qemu-aarch64 "$cross/qemu_fork_probe" fork || echo "   (glibc's fork() hangs under this qemu-user now; declash does not need it)"
 fork_works=1
 for try in 1 2 3; do
-  if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe"; then fork_works=0; fi
+  if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe" _Fork; then fork_works=0; fi
 done
 if [ $fork_works = 0 ]; then
-  echo "== aarch64: fork() hangs under this qemu-user: the CLI and portability tests and the seed repair"
+  echo "== aarch64: _Fork() hangs under this qemu-user: the CLI and portability tests and the seed repair"
   echo "   comparison cannot run (each declash run forks its preflight child); see README, Portability"
   failed+=("qemu-user fork hang: CLI and portability tests and the seed repair comparison not run")
 fi
