@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "io/error.hpp"
+#include "io/hdf5_chunk_btree.hpp"
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 
@@ -87,6 +88,51 @@ bool read_through_hdf5(hid_t dataset, std::int64_t begin, std::int64_t count, co
          H5Dread(dataset, H5T_NATIVE_FLOAT, memory_space.get(), file_space.get(), H5P_DEFAULT, out) >= 0;
 }
 
+// chunk k's record through libhdf5, false when it cannot say (a stored size above 4 GiB is refused too)
+bool libhdf5_record(hid_t dataset, std::vector<hsize_t>& offset, std::int64_t k, std::int64_t chunk_frames,
+                    IndexedChunk& record) {
+  offset[0] = static_cast<hsize_t>(k * chunk_frames);
+  unsigned mask = 0;
+  haddr_t address = HADDR_UNDEF;
+  hsize_t size = 0;
+  if (H5Dget_chunk_info_by_coord(dataset, offset.data(), &mask, &address, &size) < 0 || address == HADDR_UNDEF ||
+      size > UINT32_MAX)
+    return false;
+  record = IndexedChunk{offset[0], address, static_cast<std::uint32_t>(size), mask};
+  return true;
+}
+
+// Every chunk's record, chunk k at k. libhdf5 1.10's H5Dget_chunk_info_by_coord iterates the index from
+// its first chunk per call (82 us a lookup at 9,766 chunks: 0.8 s per dataset), so the index is walked
+// once instead (io/hdf5_chunk_btree.hpp) and the walk trusted only when libhdf5 agrees: the first and
+// the last chunk's records exactly, and every chunk's stored size (H5Dget_chunk_storage_size, a true
+// index lookup). Otherwise, or for another index format, libhdf5 per chunk as before. False when a
+// chunk is not allocated.
+bool chunk_records(int fd, std::uint64_t file_size, hid_t dataset, const std::vector<hsize_t>& chunk,
+                   std::int64_t chunks, std::vector<IndexedChunk>& records) {
+  const auto chunk_frames = static_cast<std::int64_t>(chunk[0]);
+  std::vector<hsize_t> offset(chunk.size(), 0);
+  auto agrees = [&](std::int64_t k) {
+    const IndexedChunk& walked = records[static_cast<std::size_t>(k)];
+    IndexedChunk theirs;
+    return libhdf5_record(dataset, offset, k, chunk_frames, theirs) && theirs.first_row == walked.first_row &&
+           theirs.address == walked.address && theirs.bytes == walked.bytes && theirs.mask == walked.mask;
+  };
+  bool walked = walk_chunk_btree(fd, file_size, dataset, chunk, static_cast<std::size_t>(chunks), records) &&
+                records.size() == static_cast<std::size_t>(chunks);
+  for (std::int64_t k = 0; walked && k < chunks; ++k) {
+    hsize_t size = 0;
+    offset[0] = static_cast<hsize_t>(k * chunk_frames);
+    walked = records[static_cast<std::size_t>(k)].first_row == offset[0] &&
+             H5Dget_chunk_storage_size(dataset, offset.data(), &size) >= 0 && size == records[static_cast<std::size_t>(k)].bytes;
+  }
+  if (walked && agrees(0) && agrees(chunks - 1)) return true;
+  records.resize(static_cast<std::size_t>(chunks));
+  for (std::int64_t k = 0; k < chunks; ++k)
+    if (!libhdf5_record(dataset, offset, k, chunk_frames, records[static_cast<std::size_t>(k)])) return false;
+  return true;
+}
+
 }  // namespace
 
 DirectRotations::DirectRotations(std::string path, std::string name, int fd, std::int64_t frames, std::size_t row_floats)
@@ -153,20 +199,18 @@ std::unique_ptr<DirectRotations> DirectRotations::try_open(const std::string& pa
     if (static_cast<std::uint64_t>(chunks) > file_size / least_stored) return nullptr;
     direct->chunk_frames_ = chunk_frames;
     direct->chunk_.resize(static_cast<std::size_t>(chunks));
-    std::vector<hsize_t> offset(dims.size(), 0);
+    std::vector<IndexedChunk> records;
+    if (!chunk_records(fd, file_size, dataset, chunk, chunks, records))
+      return nullptr;  // a chunk unallocated (fill values): libhdf5 knows what to do
     for (std::int64_t k = 0; k < chunks; ++k) {
-      offset[0] = static_cast<hsize_t>(k * chunk_frames);
-      unsigned filter_mask = 0;
-      haddr_t address = HADDR_UNDEF;
-      hsize_t size = 0;
-      if (H5Dget_chunk_info_by_coord(dataset, offset.data(), &filter_mask, &address, &size) < 0 ||
-          size < least_stored || size > most_stored || !inside(address, size) || (filter_mask & ~all_filters) != 0)
-        return nullptr;  // unallocated (fill values), odd or corrupt: libhdf5 knows what to do
+      const IndexedChunk& r = records[static_cast<std::size_t>(k)];
+      if (r.bytes < least_stored || r.bytes > most_stored || !inside(r.address, r.bytes) || (r.mask & ~all_filters) != 0)
+        return nullptr;  // odd or corrupt: libhdf5 knows what to do
       Chunk& c = direct->chunk_[static_cast<std::size_t>(k)];
-      c.address = address;
-      c.bytes = static_cast<std::uint32_t>(size);
-      c.mask = filter_mask;
-      if (direct->stored_plain(c) && size != chunk_bytes) return nullptr;
+      c.address = r.address;
+      c.bytes = r.bytes;
+      c.mask = r.mask;
+      if (direct->stored_plain(c) && r.bytes != chunk_bytes) return nullptr;
     }
   } else {
     return nullptr;

@@ -8,8 +8,9 @@
 // buffers; pread is thread-safe and writes into ours, so the pipeline's parallel stage reads (and
 // inflates) its own shards and the serial stage is left with the small root translations.
 //
-// try_open checks all of that once, looks every chunk's address up (an index lookup per chunk, 16
-// bytes kept per chunk), and proves the result against H5Dread on the first and last frame; on any doubt
+// try_open checks all of that once, reads every chunk's address from one walk of the chunk index
+// (io/hdf5_chunk_btree.hpp, checked against libhdf5; 16 bytes kept per chunk), and proves the result
+// against H5Dread on the first and last frame; on any doubt
 // it returns null and the caller keeps reading through libhdf5 (other filters, e.g. fletcher32, szip or
 // a filter plugin, always do: slower, as inflate then runs on one core).
 

@@ -49,3 +49,7 @@ if(DECLASH_MUJOCO_LIBRARY AND DECLASH_MUJOCO_INCLUDE_DIR)
   target_include_directories(declash_mujoco_robot_rate SYSTEM PRIVATE ${DECLASH_MUJOCO_INCLUDE_DIR})
   target_link_libraries(declash_mujoco_robot_rate PRIVATE ${DECLASH_MUJOCO_LIBRARY} declash_warnings)
 endif()
+
+# what looking up every chunk's address costs: libhdf5 1.10's per-call index iteration vs one B-tree walk
+add_executable(declash_chunk_lookup_cost chunk_lookup_cost.cpp)
+target_link_libraries(declash_chunk_lookup_cost PRIVATE declash_io HDF5::HDF5 declash_warnings)
