@@ -76,7 +76,7 @@ class Walk {
           return true;
         }
         if (type == 0x10) {
-          if (size < 16) return false;
+          if (size < 16 || more.size() >= kMaxHeaderBlocks) return false;
           more.emplace_back(le(data, 8), le(data + 8, 8));
         }
         at += 8 + static_cast<std::size_t>(size);
