@@ -20,7 +20,6 @@
 #include <stdexcept>
 
 #include "io/error.hpp"
-#include "io/fork_process.hpp"
 #include "io/hdf5_metadata_walk.hpp"
 #include "io/stats_reader.hpp"
 #include "io/hdf5_reader.hpp"
@@ -250,7 +249,7 @@ void preflight_hdf5_input(const std::string& path, PreflightScope scope, const P
     throw std::runtime_error(path + ": cannot start the preflight process (memfd: " + std::strerror(errno) + ")");
 
   const pid_t parent = ::getpid();
-  const pid_t pid = fork_for_work();
+  const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(path + ": cannot start the preflight process (fork: " + std::strerror(errno) + ")");
   if (pid == 0) run_child(path, scope, report_out.get(), child_stderr.get(), parent, address_limit);
   report_out.reset();

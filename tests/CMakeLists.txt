@@ -65,7 +65,7 @@ if(TARGET declash)
 endif()
 if(TARGET declash)
   # the committed digests of a generated corpus and its seed repair, run on x86-64 and under qemu-aarch64
-  declash_test_suite(portability declash_io HDF5::HDF5)
+  declash_test_suite(portability HDF5::HDF5)
   if(TARGET portability_tests)
     add_dependencies(portability_tests declash)
     target_compile_definitions(portability_tests PRIVATE DECLASH_EXE="${DECLASH_TEST_EXE}")

@@ -3,13 +3,11 @@
 #  1. installs Debian's cross compiler, qemu-user and the arm64 multiarch libraries;
 #  2. cross-builds the release preset's flags (tests on, perf off) with cmake/aarch64-linux-gnu.cmake,
 #     only what runs here: declash, engine_tests, cli_tests, portability_tests;
-#  3. checks that forking works under this qemu-user (tools/qemu_fork_probe.c: Debian 12's qemu 7.2 has
-#     periods in which every child of glibc's fork() in a dynamically linked aarch64 program spins;
-#     declash's HDF5 preflight and the tests' process helper use _Fork(), which works then);
-#  4. runs those test executables under qemu-aarch64 (the CLI and portability ones only when fork works);
+#  3. checks that an emulated program can start a thread and fork (tools/qemu_fork_probe.c);
+#  4. runs those test executables under qemu-aarch64;
 #  5. generates one corpus with both binaries and repairs it with `declash repair --method seed` with the
 #     x86-64 and the aarch64 binaries of the same commit (SOURCE_DATE_EPOCH set) and compares the files
-#     byte for byte (the repair only when fork works).
+#     byte for byte.
 # Exits non-zero on any failure or difference, or when a step could not run; prints each phase's time.
 #
 # Environment: DECLASH_CI_BUILD (build root, default build), DECLASH_JOBS (default 2),
@@ -21,7 +19,8 @@ cd "$(dirname "$0")/.."
 root=${DECLASH_CI_BUILD:-build}
 jobs=${DECLASH_JOBS:-2}
 cross="$root/aarch64"
-export QEMU_LD_PREFIX=/usr/aarch64-linux-gnu
+# the arm64 multiarch loader, matching the multiarch libc it loads (cmake/aarch64-linux-gnu.cmake says why)
+export QEMU_LD_PREFIX=/
 export DECLASH_PREFLIGHT_DEADLINE_SCALE=${DECLASH_PREFLIGHT_DEADLINE_SCALE:-20}
 start=$(date +%s)
 phase_name="" phase_start=$start timings=()
@@ -45,7 +44,7 @@ if [ "${DECLASH_SKIP_DEPS:-0}" != 1 ]; then
   fi
   "${sudo_cmd[@]}" apt-get update -q >/dev/null
   "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends \
-    g++-aarch64-linux-gnu qemu-user \
+    g++-aarch64-linux-gnu qemu-user libc6:arm64 \
     libtbb-dev:arm64 libspdlog-dev:arm64 libfmt-dev:arm64 libgtest-dev:arm64 libhdf5-103-1:arm64 \
     libzip-dev:arm64 zlib1g-dev:arm64 libdeflate-dev:arm64 libpugixml-dev:arm64 >/dev/null
 fi
@@ -69,19 +68,14 @@ cmake --build "$cross" -j "$jobs" --target declash engine_tests cli_tests portab
 file "$cross/cli/declash" | grep -q "ARM aarch64" || { echo "not an aarch64 binary: $cross/cli/declash"; exit 1; }
 
 failed=()
-# 3. does forking work under this emulator? glibc's fork() is probed for the record only: declash's
-# children use _Fork() (io/fork_process.hpp), and that is what must work. Three tries of a 10 s probe each.
-phase "qemu fork probe"
-aarch64-linux-gnu-gcc -O2 -o "$cross/qemu_fork_probe" tools/qemu_fork_probe.c
-timeout 60 qemu-aarch64 "$cross/qemu_fork_probe" fork || echo "   (glibc's fork() hangs under this qemu-user now; declash does not need it)"
-fork_works=1
-for try in 1 2 3; do
-  if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe" _Fork; then fork_works=0; fi
-done
-if [ $fork_works = 0 ]; then
-  echo "== aarch64: _Fork() hangs under this qemu-user: the CLI and portability tests and the seed repair"
-  echo "   comparison cannot run (each declash run forks its preflight child); see README, Portability"
-  failed+=("qemu-user fork hang: CLI and portability tests and the seed repair comparison not run")
+# 3. can an emulated program start a thread and fork? Both loop forever when the loader and libc come
+# from different glibc builds (cmake/aarch64-linux-gnu.cmake): fail here with the reason, not in every test.
+phase "qemu thread and fork probe"
+aarch64-linux-gnu-gcc -O2 -o "$cross/qemu_fork_probe" tools/qemu_fork_probe.c -lpthread
+if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe"; then
+  echo "== aarch64: an emulated program cannot start a thread or fork: is QEMU_LD_PREFIX ($QEMU_LD_PREFIX) the"
+  echo "   prefix of the arm64 libc6 the libraries were installed with? (cmake/aarch64-linux-gnu.cmake)"
+  exit 1
 fi
 
 # 4. tests under qemu, each executable in two shards at once (2 cores). The exclusions (a gtest negative
@@ -103,8 +97,7 @@ run_sharded() {
   done
   return $status
 }
-suites=(engine)
-[ $fork_works = 1 ] && suites+=(cli portability)
+suites=(engine cli portability)
 for suite in "${suites[@]}"; do
   phase "$suite tests under qemu"
   run_sharded "$cross/tests/${suite}_tests" "${exclude_for[$suite]}" || failed+=("${suite}_tests")
@@ -134,15 +127,13 @@ if (cd "$work" && "$x86_exe" generate -o corpus.h5 "${corpus[@]}" &&
 else
   failed+=("generated corpus differs between x86-64 and aarch64 (or a run failed)")
 fi
-if [ $fork_works = 1 ]; then
-  phase "seed repair on both"
-  if (cd "$work" && "$x86_exe" repair corpus.h5 -o seed.x86.h5 --method seed -q &&
-      timeout 900 qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q) &&
-     cmp "$work/seed.x86.h5" "$work/seed.arm.h5"; then
-    echo "seed repair: identical bytes ($(stat -c %s "$work/seed.x86.h5") bytes)"
-  else
-    failed+=("seed repair output differs between x86-64 and aarch64 (or a run failed)")
-  fi
+phase "seed repair on both"
+if (cd "$work" && "$x86_exe" repair corpus.h5 -o seed.x86.h5 --method seed -q &&
+    timeout 900 qemu-aarch64 "$arm_exe" repair corpus.h5 -o seed.arm.h5 --method seed -q) &&
+   cmp "$work/seed.x86.h5" "$work/seed.arm.h5"; then
+  echo "seed repair: identical bytes ($(stat -c %s "$work/seed.x86.h5") bytes)"
+else
+  failed+=("seed repair output differs between x86-64 and aarch64 (or a run failed)")
 fi
 
 end_phase

@@ -1,20 +1,17 @@
-/* Does fork() work under this qemu-user? tools/aarch64_check.sh cross-compiles this (dynamically linked,
- * as declash is) and runs it under qemu-aarch64 before the tests that fork.
+/* Can an emulated aarch64 program start a thread and fork? tools/aarch64_check.sh cross-compiles this
+ * (dynamically linked, as declash is) and runs it under qemu-aarch64 before the tests: every declash run
+ * starts threads, and forks its HDF5 preflight child (io/hdf5_preflight.cpp); the tests' process helper
+ * forks too.
  *
- *   qemu_fork_probe fork    glibc's fork()
- *   qemu_fork_probe _Fork   glibc 2.34's _Fork(), the system call alone (the default)
- *
- * Measured on Debian 12's qemu-user 7.2 (2026-12-18, x86-64 host): in some periods, for hours, every
- * child of glibc's fork() in a dynamically linked aarch64 program spins in guest code (100 % CPU) before
- * fork() returns in the child, even when the child only makes raw system calls; a statically linked
- * program forks fine. _Fork(), vfork(), posix_spawn() and a raw clone system call all work in those
- * periods, so the hang is in what glibc's fork() adds (atfork handlers, lock resets). declash's children
- * use _Fork() where that is safe (io/fork_process.hpp), so only the _Fork probe gates the emulated tests.
- * Prints what happened; exits 0 when the child exited on its own, 1 when it had to be killed. */
-#define _GNU_SOURCE
+ * Found on 2026-12-18 (Debian 12, qemu-user 7.2): with QEMU_LD_PREFIX=/usr/aarch64-linux-gnu the program's
+ * loader is the cross toolchain's (libc6-arm64-cross 2.36-8) while the libc.so.6 it loads is the arm64
+ * multiarch one (libc6:arm64 2.36-9+deb12u15): the two builds disagree on the layout of the loader's
+ * private data, and pthread_create and fork() loop forever walking the thread-stack lists (a statically
+ * linked program, with one libc, was fine). QEMU_LD_PREFIX=/ (the multiarch loader) fixes it.
+ * Prints what happened; exits 0 when both worked, 1 when a child had to be killed or a thread hung. */
+#include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
-#include <string.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -25,27 +22,34 @@ static double now(void) {
   return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
-int main(int argc, char** argv) {
-  const int plain = argc < 2 || strcmp(argv[1], "fork") != 0;
-  const char* name = plain ? "_Fork" : "fork";
+static void* nothing(void* arg) { return arg; }
+
+int main(void) {
   const double limit = 10.0;
+  /* the thread first: if pthread_create loops, aarch64_check.sh's timeout ends this program */
+  pthread_t thread;
+  if (pthread_create(&thread, NULL, nothing, NULL) != 0 || pthread_join(thread, NULL) != 0) {
+    printf("pthread_create failed\n");
+    return 1;
+  }
+  printf("thread: started and joined\n");
   const double start = now();
-  const pid_t pid = plain ? _Fork() : fork();
+  const pid_t pid = fork();
   if (pid == 0) _exit(0);
   if (pid < 0) {
-    perror(name);
+    perror("fork");
     return 2;
   }
   int status = 0;
   for (;;) {
     if (waitpid(pid, &status, WNOHANG) == pid) {
-      printf("%s: the child exited after %.3f s\n", name, now() - start);
+      printf("fork: the child exited after %.3f s\n", now() - start);
       return 0;
     }
     if (now() - start > limit) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
-      printf("%s: the child did not exit within %.0f s (killed): qemu-user's fork hang\n", name, limit);
+      printf("fork: the child did not exit within %.0f s (killed)\n", limit);
       return 1;
     }
     usleep(2000);

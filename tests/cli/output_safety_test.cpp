@@ -194,7 +194,7 @@ TEST_F(OutputSafety, JsonDashWritesTheSummaryToStandardOutputAlone) {
 
 // A pid that belonged to a process that has exited and been reaped.
 pid_t dead_pid() {
-  const pid_t pid = io::fork_for_exec();
+  const pid_t pid = ::fork();
   if (pid == 0) ::_exit(0);
   int status = 0;
   ::waitpid(pid, &status, 0);

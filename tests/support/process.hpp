@@ -27,8 +27,6 @@
 #include <thread>
 #include <vector>
 
-#include "io/fork_process.hpp"
-
 extern char** environ;
 
 namespace declash::test {
@@ -155,7 +153,7 @@ inline pid_t spawn_process(const std::vector<std::string>& command, const Proces
 
   const std::string out_path = out_file.string();
   const std::string err_path = err_file.string();
-  const pid_t pid = io::fork_for_exec();
+  const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     const int out_fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
