@@ -6,6 +6,11 @@ add_executable(declash_bench_kernels bench_kernels.cpp bench_main.cpp)
 target_link_libraries(declash_bench_kernels PRIVATE declash_engine declash_datasets benchmark::benchmark
                       declash_warnings)
 
+# the C++ reference for declash.check on in-memory arrays: BatchEngine::check over a whole file's frames
+# held in memory, with the CLI's collision model (perf/python_check_rate.py runs it beside the Python call)
+add_executable(declash_array_check_rate array_check_rate.cpp)
+target_link_libraries(declash_array_check_rate PRIVATE declash_cli declash_warnings)
+
 # the bound set by reading /frames/local_rotation alone, with no computation
 add_executable(declash_read_bound read_bound.cpp)
 target_link_libraries(declash_read_bound PRIVATE HDF5::HDF5 declash_warnings)
