@@ -101,7 +101,9 @@ void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const en
   engine::Params all = params;
   all.exclude_rest_overlaps = false;
   const engine::Skeleton skel = engine::build_skeleton(model.skeleton, all, engine::PairRules{});
-  engine::PairDistanceRange range(skel);
+  constexpr double kTolerance = 1e-3;  // meters
+  // a pair is measured until it has moved by more than the tolerance: the decisions below are the same
+  engine::PairDistanceRange range(skel, kTolerance);
   const std::int64_t frames = source.header().num_frames;
   const std::int64_t samples = std::min<std::int64_t>(frames, 256);
   engine::FrameBlock block;
@@ -113,7 +115,6 @@ void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const en
   } catch (const io::Error&) {
     return;  // a bad frame: the run itself reports it, naming the first one, as without this sample
   }
-  constexpr double kTolerance = 1e-3;  // meters
   const std::vector<engine::PairPattern> rigid = range.rigid_pairs(kTolerance);
   if (range.moving_pairs(kTolerance) * 2 < skel.num_pairs()) {
     spdlog::info("rigid pairs: most pairs keep their distance over the {} frames sampled (a static clip?): none excluded",

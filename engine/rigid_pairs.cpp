@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 
 #include "engine/scalar_reference.hpp"
 #include "engine/segment_distance.hpp"
@@ -10,9 +11,16 @@
 namespace declash::engine {
 
 PairDistanceRange::PairDistanceRange(const Skeleton& skel)
+    : PairDistanceRange(skel, std::numeric_limits<double>::infinity()) {}
+
+PairDistanceRange::PairDistanceRange(const Skeleton& skel, double moving_after)
     : skel_(skel),
       min_(static_cast<std::size_t>(skel.num_pairs()), std::numeric_limits<double>::infinity()),
-      max_(static_cast<std::size_t>(skel.num_pairs()), -std::numeric_limits<double>::infinity()) {}
+      max_(static_cast<std::size_t>(skel.num_pairs()), -std::numeric_limits<double>::infinity()),
+      moving_after_(moving_after),
+      still_(static_cast<std::size_t>(skel.num_pairs())) {
+  std::iota(still_.begin(), still_.end(), 0);
+}
 
 void PairDistanceRange::add_frame(const float* q) {
   const auto joints = static_cast<std::size_t>(skel_.num_joints);
@@ -26,15 +34,23 @@ void PairDistanceRange::add_frame(const float* q) {
   std::vector<scalar::Vec3<double>> x(joints);
   std::vector<scalar::Quat<double>> world(joints);
   scalar::forward_kinematics<double>(skel_, local.data(), scalar::Vec3<double>::Zero(), x.data(), world.data());
-  std::size_t k = 0;
-  auto record = [&](double d) {
+  const std::size_t spheres = skel_.sphere_pairs.size();
+  std::size_t kept = 0;
+  for (const std::int32_t pair : still_) {
+    const auto k = static_cast<std::size_t>(pair);
+    double d;
+    if (k < spheres) {
+      const JointPair p = skel_.sphere_pairs[k];
+      d = (x[p.i] - x[p.j]).norm();
+    } else {
+      const BonePair p = skel_.capsule_pairs[k - spheres];
+      d = closest_segment_segment<double>(x[skel_.joint_parent[p.m]], x[p.m], x[skel_.joint_parent[p.n]], x[p.n]).distance;
+    }
     min_[k] = std::min(min_[k], d);
     max_[k] = std::max(max_[k], d);
-    ++k;
-  };
-  for (const JointPair p : skel_.sphere_pairs) record((x[p.i] - x[p.j]).norm());
-  for (const BonePair p : skel_.capsule_pairs)
-    record(closest_segment_segment<double>(x[skel_.joint_parent[p.m]], x[p.m], x[skel_.joint_parent[p.n]], x[p.n]).distance);
+    if (max_[k] - min_[k] <= moving_after_) still_[kept++] = pair;
+  }
+  still_.resize(kept);
   ++frames_;
 }
 

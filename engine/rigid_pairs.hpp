@@ -16,6 +16,11 @@ namespace declash::engine {
 class PairDistanceRange {
  public:
   explicit PairDistanceRange(const Skeleton& skel);
+  // moving_after: a pair whose range has grown past it is not measured in later frames (it moves, and
+  // will: a range only grows), which skips most of the work after the first few frames of a real
+  // motion. rigid_pairs(t) and moving_pairs(t) are then the same as when every frame is measured for any
+  // t <= moving_after; only the recorded range of such a pair is short of the whole.
+  PairDistanceRange(const Skeleton& skel, double moving_after);
   // One frame of local quaternions [J][4] wxyz (unit; an invalid frame is skipped).
   void add_frame(const float* local_rotation_wxyz);
   std::int64_t frames() const { return frames_; }
@@ -28,6 +33,8 @@ class PairDistanceRange {
  private:
   const Skeleton& skel_;
   std::vector<double> min_, max_;
+  double moving_after_;
+  std::vector<std::int32_t> still_;  // the pairs not yet past moving_after_, ascending
   std::int64_t frames_ = 0;
 };
 

@@ -78,10 +78,8 @@ class InputChecksum {
   // multiply chains run side by side instead of one), then the four lanes and root_hash folded by
   // StreamHash. Computed off the serial reader where the source allows it. rotation_bytes % 8 == 0.
   static std::uint64_t frame_hash(const void* rotation, std::size_t rotation_bytes, std::uint64_t root_hash) {
-    constexpr std::uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
     const auto* bytes = static_cast<const unsigned char*>(rotation);
-    // the lanes are locals, not an array, so that they stay in registers
-    std::uint64_t l0 = kBasis, l1 = kBasis ^ 1, l2 = kBasis ^ 2, l3 = kBasis ^ 3;
+    FrameHashLanes h;
     auto word = [bytes](std::size_t i) {
       std::uint64_t w;
       std::memcpy(&w, bytes + 8 * i, sizeof w);
@@ -90,19 +88,37 @@ class InputChecksum {
     const std::size_t words = rotation_bytes / 8;
     std::size_t i = 0;
     for (; i + 4 <= words; i += 4) {
-      l0 = (l0 ^ word(i)) * kPrime;
-      l1 = (l1 ^ word(i + 1)) * kPrime;
-      l2 = (l2 ^ word(i + 2)) * kPrime;
-      l3 = (l3 ^ word(i + 3)) * kPrime;
+      h.add_words_01(word(i), word(i + 1));
+      h.add_words_23(word(i + 2), word(i + 3));
     }
-    if (i < words) l0 = (l0 ^ word(i++)) * kPrime;
-    if (i < words) l1 = (l1 ^ word(i++)) * kPrime;
-    if (i < words) l2 = (l2 ^ word(i++)) * kPrime;
-    // StreamHash over the four lanes and root_hash: five whole words, so no partial word to pad
-    std::uint64_t h = kBasis;
-    for (const std::uint64_t w : {l0, l1, l2, l3, root_hash}) h = (h ^ w) * kPrime;
-    return h;
+    if (i < words) h.l0 = (h.l0 ^ word(i++)) * FrameHashLanes::kPrime;
+    if (i < words) h.l1 = (h.l1 ^ word(i++)) * FrameHashLanes::kPrime;
+    if (i < words) h.l2 = (h.l2 ^ word(i++)) * FrameHashLanes::kPrime;
+    return h.finish(root_hash);
   }
+
+  // frame_hash's state, for a caller that hashes a frame while it makes it (python/src/array_check.cpp
+  // converts and hashes in one pass): the four lanes (locals of the caller, so they stay in registers),
+  // fed two words at a time; a float32 quaternion j is words 2j and 2j + 1, so an even j goes to lanes
+  // 0 and 1 and an odd j to lanes 2 and 3. finish() folds them as frame_hash does.
+  struct FrameHashLanes {
+    static constexpr std::uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
+    std::uint64_t l0 = kBasis, l1 = kBasis ^ 1, l2 = kBasis ^ 2, l3 = kBasis ^ 3;
+    void add_words_01(std::uint64_t a, std::uint64_t b) {
+      l0 = (l0 ^ a) * kPrime;
+      l1 = (l1 ^ b) * kPrime;
+    }
+    void add_words_23(std::uint64_t a, std::uint64_t b) {
+      l2 = (l2 ^ a) * kPrime;
+      l3 = (l3 ^ b) * kPrime;
+    }
+    // StreamHash over the four lanes and root_hash: five whole words, so no partial word to pad
+    std::uint64_t finish(std::uint64_t root_hash) const {
+      std::uint64_t h = kBasis;
+      for (const std::uint64_t w : {l0, l1, l2, l3, root_hash}) h = (h ^ w) * kPrime;
+      return h;
+    }
+  };
 
   // The hash of one frame's root translation as stored (3 float32 or 3 float64), for frame_hash.
   static std::uint64_t root_hash(const void* root_translation, std::size_t bytes) {

@@ -1,10 +1,10 @@
 #pragma once
 // declash.check on arrays without the file pipeline: the caller's [N, J, 4] array is cut into pieces of
 // a few batches, each converted (dtype, strides, quaternion order) into its worker's buffer and passed to
-// BatchEngine::check, the call the pipeline's compute stage makes, inside the call's own task_arena.
-// Per-frame results go straight into the caller's output arrays; the summary is what the pipeline's
-// writer stage would add up (frame-order sums, integer pair counts, the same input checksum), so the
-// result is the pipeline's, bit for bit, at any thread count.
+// BatchEngine::check, the call the pipeline's compute stage makes, on the call's own threads
+// (thread_team.hpp). Per-frame results go straight into the caller's output arrays; the summary is what
+// the pipeline's writer stage would add up (frame-order sums, integer pair counts, the same input
+// checksum), so the result is the pipeline's, bit for bit, at any thread count.
 
 #include <cstdint>
 

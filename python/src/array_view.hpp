@@ -39,15 +39,42 @@ struct ArrayView {
 // The caller's quaternion component c (0..3, in the engine's w, x, y, z) at its own position.
 constexpr int source_component(bool xyzw, int c) { return xyzw ? (c + 3) % 4 : c; }
 
+// True when a frame's quaternions are float32 and contiguous (any frame stride): one shuffle each.
+inline bool contiguous_quaternions(const ArrayView& v) { return !v.is_double && v.strides[2] == 4 && v.strides[1] == 16; }
+
 // True when frames of the view are already the engine's layout (float32, wxyz, quaternions of a frame
 // contiguous), so the engine can read them where they are.
 inline bool engine_layout(const ArrayView& v, bool xyzw, int joints) {
-  return !v.is_double && !xyzw && v.strides[2] == 4 && v.strides[1] == 16 && v.strides[0] == 16 * joints;
+  return contiguous_quaternions(v) && !xyzw && v.strides[0] == 16 * joints;
 }
 
 namespace detail {
-// float32 quaternions contiguous within a frame; the component order is a constant, so the copy is
-// one shuffle per quaternion
+// One float32 quaternion of the caller's (16 contiguous bytes at in) as the engine's w, x, y, z into
+// out; the component order is a constant, so the copy is one register shuffle (the element-wise copy
+// compiles to scalar moves).
+template <bool Xyzw>
+inline void copy_quaternion(const char* in, float* out) {
+#if defined(__GNUC__)
+  typedef float Quat4 __attribute__((vector_size(16), aligned(4)));
+  Quat4 c;
+  std::memcpy(&c, in, sizeof c);
+  if constexpr (Xyzw) {
+#if defined(__clang__)
+    c = __builtin_shufflevector(c, c, 3, 0, 1, 2);
+#else
+    typedef int Index4 __attribute__((vector_size(16)));
+    c = __builtin_shuffle(c, Index4{3, 0, 1, 2});
+#endif
+  }
+  std::memcpy(out, &c, sizeof c);
+#else
+  float c[4];
+  std::memcpy(c, in, sizeof c);
+  for (int k = 0; k < 4; ++k) out[k] = c[source_component(Xyzw, k)];
+#endif
+}
+
+// float32 quaternions contiguous within a frame
 template <bool Xyzw>
 void convert_contiguous(const ArrayView& v, int joints, std::int64_t begin, std::int64_t count, float* q) {
   for (std::int64_t f = 0; f < count; ++f) {
@@ -57,25 +84,7 @@ void convert_contiguous(const ArrayView& v, int joints, std::int64_t begin, std:
       q += joints * 4;
       continue;
     }
-    for (int j = 0; j < joints; ++j, q += 4) {
-#if defined(__GNUC__)
-      // one register shuffle per quaternion (the element-wise copy compiles to scalar moves)
-      typedef float Quat4 __attribute__((vector_size(16), aligned(4)));
-      Quat4 c;
-      std::memcpy(&c, frame + j * 16, sizeof c);
-#if defined(__clang__)
-      const Quat4 r = __builtin_shufflevector(c, c, 3, 0, 1, 2);
-#else
-      typedef int Index4 __attribute__((vector_size(16)));
-      const Quat4 r = __builtin_shuffle(c, Index4{3, 0, 1, 2});
-#endif
-      std::memcpy(q, &r, sizeof r);
-#else
-      float c[4];
-      std::memcpy(c, frame + j * 16, sizeof c);
-      for (int k = 0; k < 4; ++k) q[k] = c[source_component(Xyzw, k)];
-#endif
-    }
+    for (int j = 0; j < joints; ++j, q += 4) copy_quaternion<true>(frame + j * 16, q);
   }
 }
 }  // namespace detail
@@ -83,7 +92,7 @@ void convert_contiguous(const ArrayView& v, int joints, std::int64_t begin, std:
 // Frames [begin, begin + count) of a [N, J, 4] view as the engine's float32 wxyz AoS, into out
 // (count * J * 4 floats). float64 is narrowed as libhdf5 narrows it (static_cast).
 inline void convert_frames(const ArrayView& v, bool xyzw, int joints, std::int64_t begin, std::int64_t count, float* out) {
-  if (!v.is_double && v.strides[2] == 4 && v.strides[1] == 16) {
+  if (contiguous_quaternions(v)) {
     if (xyzw) detail::convert_contiguous<true>(v, joints, begin, count, out);
     else detail::convert_contiguous<false>(v, joints, begin, count, out);
     return;
