@@ -287,6 +287,16 @@ BatchEngine::~BatchEngine() = default;
 
 void BatchEngine::check(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
                         std::span<std::int64_t> pair_hits) {
+  check_ordered(skel, rotations, stats, pair_hits, false);
+}
+
+void BatchEngine::check_xyzw(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
+                             std::span<std::int64_t> pair_hits) {
+  check_ordered(skel, rotations, stats, pair_hits, true);
+}
+
+void BatchEngine::check_ordered(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
+                                std::span<std::int64_t> pair_hits, bool xyzw) {
   State& st = *state_;
   const std::size_t frame_floats = static_cast<std::size_t>(skel.num_joints) * 4;
   const std::size_t n = stats.size();
@@ -294,10 +304,11 @@ void BatchEngine::check(const Skeleton& skel, std::span<const float> rotations, 
   DECLASH_ASSERT(pair_hits.size() == static_cast<std::size_t>(skel.num_pairs()));
   const BatchModel& m = st.model.bind(skel, st.params, st.broadphase);
   BatchState& s = st.detect.state();
+  const auto gather = xyzw ? st.kernels.gather_xyzw : st.kernels.gather;
 
   for (std::size_t begin = 0; begin < n; begin += static_cast<std::size_t>(st.batch_frames)) {
     const int count = static_cast<int>(std::min(n - begin, static_cast<std::size_t>(st.batch_frames)));
-    st.kernels.gather(m, s, rotations.data() + begin * frame_floats, nullptr, count);
+    gather(m, s, rotations.data() + begin * frame_floats, nullptr, count);
     st.detect_batch(m, pair_hits.data());
     for (int f = 0; f < count; ++f) stats[begin + static_cast<std::size_t>(f)] = detection_stats(s, f);
   }

@@ -46,6 +46,10 @@ class BatchEngine {
   // penetrates (size skel.num_pairs()).
   void check(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
              std::span<std::int64_t> pair_hits);
+  // check() of frames stored (x, y, z, w), as numpy and scipy hold them, read where they are: the
+  // component order is taken in the gather, so the results are check()'s on the wxyz copy, bit for bit.
+  void check_xyzw(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
+                  std::span<std::int64_t> pair_hits);
 
   // Detection, then repair of the colliding frames in place with params.method. Clean and invalid frames
   // are left bit-identical. pair_hits_before / pair_hits_after as in check(), before and after repair.
@@ -67,6 +71,8 @@ class BatchEngine {
   std::function<void(std::int64_t)> on_batch;
 
  private:
+  void check_ordered(const Skeleton& skel, std::span<const float> rotations, std::span<FrameStats> stats,
+                     std::span<std::int64_t> pair_hits, bool xyzw);
   struct State;
   std::unique_ptr<State> state_;
 };

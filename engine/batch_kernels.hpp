@@ -13,6 +13,8 @@ namespace declash::engine::DECLASH_KERNEL_NS {
 // engine/fk_batch.cpp
 void gather_frames(const BatchModel& model, BatchState& state, const float* rotations,
                    const std::int64_t* frame_index, int count);
+void gather_frames_xyzw(const BatchModel& model, BatchState& state, const float* rotations,
+                        const std::int64_t* frame_index, int count);
 void scatter_frames(const BatchModel& model, const BatchState& state, float* rotations,
                     const std::int64_t* frame_index, int count);
 void forward_kinematics(const BatchModel& model, BatchState& state);

@@ -173,6 +173,9 @@ struct BatchKernels {
   // which descends on model.inflated): on return local_q holds the repaired frames, steps the steps taken
   // and the energy columns the final energies (of `model`, without margin); pair_hits as in energy.
   void (*repair)(const BatchModel&, BatchState&, Method method, std::int64_t* pair_hits);
+  // gather of frames stored (x, y, z, w): the same columns as gather of their wxyz copy
+  void (*gather_xyzw)(const BatchModel&, BatchState&, const float* rotations, const std::int64_t* frame_index,
+                      int count);
 };
 
 const BatchKernels& batch_kernels_baseline();

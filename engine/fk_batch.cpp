@@ -93,8 +93,12 @@ void set_identity_lane(BatchState& state, int joints, std::size_t f) {
 
 }  // namespace
 
-void gather_frames(const BatchModel& model, BatchState& state, const float* rotations,
-                   const std::int64_t* frame_index, int count) {
+// Xyzw: the frames are (x, y, z, w); the transpose's rows are then stored one column on
+template <bool Xyzw>
+void gather_in_order(const BatchModel& model, BatchState& state, const float* rotations,
+                     const std::int64_t* frame_index, int count) {
+  // where the engine's component c (w, x, y, z) lies in a stored quaternion
+  constexpr auto at = [](std::size_t c) { return Xyzw ? (c + 3) % 4 : c; };
   const int joints = model.num_joints;
   const std::size_t n = static_cast<std::size_t>(state.lanes);
   const std::size_t used = static_cast<std::size_t>(count);
@@ -111,13 +115,13 @@ void gather_frames(const BatchModel& model, BatchState& state, const float* rota
       Float4 block[4] = {load4(in[0] + 4 * j), load4(in[1] + 4 * j), load4(in[2] + 4 * j), load4(in[3] + 4 * j)};
       transpose4(block);
       float* column = state.local_q + j * 4 * n + f;
-      for (std::size_t c = 0; c < 4; ++c) store4(column + c * n, block[c]);
+      for (std::size_t c = 0; c < 4; ++c) store4(column + c * n, block[at(c)]);
     }
   }
   for (std::size_t f = blocked; f < used; ++f) {
     const float* in = source(f);
     for (std::size_t j = 0; j < static_cast<std::size_t>(joints); ++j)
-      for (std::size_t c = 0; c < 4; ++c) state.local_q[(j * 4 + c) * n + f] = in[4 * j + c];
+      for (std::size_t c = 0; c < 4; ++c) state.local_q[(j * 4 + c) * n + f] = in[4 * j + at(c)];
   }
 
   // validity on the columns, vectorised: a lane stays valid while every |q| lies in the band. A
@@ -150,7 +154,7 @@ void gather_frames(const BatchModel& model, BatchState& state, const float* rota
     bool ok = true;
     bool renormalized_frame = false;
     for (int j = 0; j < joints; ++j) {
-      float q[4] = {in[4 * j], in[4 * j + 1], in[4 * j + 2], in[4 * j + 3]};
+      float q[4] = {in[4 * j + at(0)], in[4 * j + at(1)], in[4 * j + at(2)], in[4 * j + at(3)]};
       ok = accept_quaternion(model, q, renormalized_frame) && ok;
       float* column = state.local_q + static_cast<std::size_t>(j) * 4 * n;
       for (int c = 0; c < 4; ++c) column[static_cast<std::size_t>(c) * n + f] = q[c];
@@ -174,6 +178,16 @@ void gather_frames(const BatchModel& model, BatchState& state, const float* rota
       column[3 * n + f] = 0.0f;
     }
   }
+}
+
+void gather_frames(const BatchModel& model, BatchState& state, const float* rotations,
+                   const std::int64_t* frame_index, int count) {
+  gather_in_order<false>(model, state, rotations, frame_index, count);
+}
+
+void gather_frames_xyzw(const BatchModel& model, BatchState& state, const float* rotations,
+                        const std::int64_t* frame_index, int count) {
+  gather_in_order<true>(model, state, rotations, frame_index, count);
 }
 
 void scatter_frames(const BatchModel& model, const BatchState& state, float* rotations,

@@ -15,6 +15,7 @@ const BatchKernels& DECLASH_KERNEL_TABLE() {
       &DECLASH_KERNEL_NS::energy,
       &DECLASH_KERNEL_NS::energy_gradient,
       &DECLASH_KERNEL_NS::repair,
+      &DECLASH_KERNEL_NS::gather_frames_xyzw,
   };
   return table;
 }

@@ -138,8 +138,11 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
     return engine::InputChecksum::root_hash(t, sizeof t);
   };
   const std::size_t rotation_bytes = per_frame * sizeof(float);
-  const bool in_place = engine_layout(rotations, xyzw, joints) &&
-                        reinterpret_cast<std::uintptr_t>(rotations.data) % alignof(float) == 0;
+  // the caller's frames read where they are: float32 C-contiguous (wxyz, or xyzw through the engine's
+  // xyzw gather), aligned
+  const bool aligned = reinterpret_cast<std::uintptr_t>(rotations.data) % alignof(float) == 0;
+  const bool in_place = aligned && engine_layout(rotations, xyzw, joints);
+  const bool in_place_xyzw = aligned && xyzw && engine_layout(rotations, false, joints);
   const bool contiguous = contiguous_quaternions(rotations);
   const engine::ClipSegments segments(header);
 
@@ -178,7 +181,8 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
     Worker& w = workers[static_cast<std::size_t>(slot)];
     if (!w.engine) {
       w.engine = std::make_unique<engine::BatchEngine>(params, joints, batch);
-      if (!in_place) w.rotations.resize(static_cast<std::size_t>(piece) * per_frame);
+      if (in_place_xyzw) w.rotations.resize(per_frame);  // one frame, for its hash
+      else if (!in_place) w.rotations.resize(static_cast<std::size_t>(piece) * per_frame);
       w.stats.resize(static_cast<std::size_t>(piece));
       w.hits.assign(pairs, 0);
       w.counts.assign(summary.clips.size() + 1, engine::ClipSummary{});
@@ -186,9 +190,13 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
     const std::int64_t begin = k * piece;
     const std::int64_t count = std::min(piece, frames - begin);
     const auto n = static_cast<std::size_t>(count);
-    // the caller's memory when it is the engine's layout, else this worker's converted copy
+    // the caller's memory when the engine can read it there, else this worker's converted copy
     const float* q = w.rotations.data();
-    if (in_place) {
+    if (in_place_xyzw) {  // hashed as wxyz, a frame at a time through a frame-sized buffer (in L1)
+      q = reinterpret_cast<const float*>(rotations.data + begin * rotations.strides[0]);
+      for (std::int64_t f = 0; f < count; ++f)
+        convert_and_hash<true>(rotations, joints, begin + f, 1, w.rotations.data(), root_hash, frame_hash + begin + f);
+    } else if (in_place) {
       q = reinterpret_cast<const float*>(rotations.data + begin * rotations.strides[0]);
       for (std::size_t f = 0; f < n; ++f)
         frame_hash[static_cast<std::size_t>(begin) + f] =
@@ -204,7 +212,8 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
             q + f * per_frame, rotation_bytes, root_hash(begin + static_cast<std::int64_t>(f)));
     }
     const std::span<engine::FrameStats> stats(w.stats.data(), n);
-    w.engine->check(base, {q, n * per_frame}, stats, w.hits);
+    if (in_place_xyzw) w.engine->check_xyzw(base, {q, n * per_frame}, stats, w.hits);
+    else w.engine->check(base, {q, n * per_frame}, stats, w.hits);
     for (std::size_t f = 0; f < n; ++f) {
       const std::size_t i = static_cast<std::size_t>(begin) + f;
       out.status[i] = static_cast<std::uint8_t>(stats[f].status);

@@ -235,6 +235,41 @@ TEST(BatchEngine, CheckReportsWhatRepairReportsBefore) {
   }
 }
 
+// check_xyzw on the frames stored (x, y, z, w) against check on the wxyz frames: every statistic, pair
+// hit and broadphase count, with invalid and renormalised frames among them, on both ISAs, for batch
+// sizes that leave frames outside the 4-frame transpose blocks; the corpus collides, so it is not vacuous
+TEST(BatchEngine, CheckXyzwEqualsCheckOfTheWxyzCopy) {
+  for (const Skeleton& skel : {fixtures::smpl24(), fixtures::robot()}) {
+    Corpus c = make_corpus(skel, 607, 103);
+    const std::size_t frame = static_cast<std::size_t>(skel.num_joints) * 4;
+    c.rotations[3 * frame + 5] = std::numeric_limits<float>::quiet_NaN();
+    for (int k = 0; k < 4; ++k) c.rotations[8 * frame + 4 * 2 + k] *= 1.0002f;  // within the tolerance
+    for (int k = 0; k < 4; ++k) c.rotations[101 * frame + k] = 0.0f;
+    std::vector<float> xyzw(c.rotations.size());
+    for (std::size_t q = 0; q < c.rotations.size(); q += 4)
+      for (std::size_t k = 0; k < 4; ++k) xyzw[q + k] = c.rotations[q + (k + 1) % 4];
+    std::vector<Isa> isas = {Isa::baseline};
+    if (cpu_has_avx2()) isas.push_back(Isa::avx2);
+    for (const Isa isa : isas) {
+      for (const int batch : {64, 13}) {
+        SCOPED_TRACE("joints " + std::to_string(skel.num_joints) + " batch " + std::to_string(batch));
+        const RunResult wxyz = run_check(c, quick_params(), batch, isa);
+        BatchEngine engine(quick_params(), skel.num_joints, batch, isa);
+        RunResult r{{}, std::vector<FrameStats>(static_cast<std::size_t>(c.frames)),
+                    std::vector<std::int64_t>(static_cast<std::size_t>(skel.num_pairs()), 0), {}, {}};
+        engine.check_xyzw(skel, xyzw, r.stats, r.hits_before);
+        EXPECT_EQ(fixtures::stats_bytes(r.stats), fixtures::stats_bytes(wxyz.stats));
+        EXPECT_EQ(r.hits_before, wxyz.hits_before);
+        EXPECT_EQ(engine.broadphase_counters().tested, wxyz.counters.tested);
+        EXPECT_EQ(engine.broadphase_counters().culled, wxyz.counters.culled);
+        EXPECT_EQ(r.stats[3].status, FrameStatus::invalid);
+        EXPECT_EQ(r.stats[101].status, FrameStatus::invalid);
+        EXPECT_GT(std::count_if(r.stats.begin(), r.stats.end(), [](const FrameStats& s) { return s.before.total > 0.0f; }), 0);
+      }
+    }
+  }
+}
+
 TEST(BatchEngine, CheckDoesNotAllocate) {
   const Corpus c = make_corpus(fixtures::smpl24(), 607, 100);
   BatchEngine engine(quick_params(), c.skel.num_joints, 32);
