@@ -93,7 +93,8 @@ void set_identity_lane(BatchState& state, int joints, std::size_t f) {
 
 }  // namespace
 
-// Xyzw: the frames are (x, y, z, w); the transpose's rows are then stored one column on
+// gather_frames (Xyzw false) and gather_frames_xyzw: frames stored (x, y, z, w) give the same columns,
+// the order applied where the transpose's rows (or a rare lane's components) are stored
 template <bool Xyzw>
 void gather_in_order(const BatchModel& model, BatchState& state, const float* rotations,
                      const std::int64_t* frame_index, int count) {
