@@ -47,7 +47,8 @@ endif()
 set(DECLASH_TEST_EXE "$<TARGET_FILE:declash>")
 if(TARGET declash AND CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
-  set(DECLASH_TEST_EXE "${PROJECT_BINARY_DIR}/declash-emulated")
+  # named declash in a folder of its own, so that tests which put its folder on PATH find it by name
+  set(DECLASH_TEST_EXE "${PROJECT_BINARY_DIR}/emulated/declash")
   set(DECLASH_EMULATED_PREFLIGHT_SCALE 20 CACHE STRING "DECLASH_PREFLIGHT_DEADLINE_SCALE of declash run under the emulator")
   file(GENERATE OUTPUT ${DECLASH_TEST_EXE}
        CONTENT "#!/bin/sh\nexport DECLASH_PREFLIGHT_DEADLINE_SCALE=\"\${DECLASH_PREFLIGHT_DEADLINE_SCALE:-${DECLASH_EMULATED_PREFLIGHT_SCALE}}\"\nexec \"${emulator}\" \"$<TARGET_FILE:declash>\" \"$@\"\n"
