@@ -196,17 +196,12 @@ engine::RunSummary check_arrays(const engine::MotionHeader& header, const engine
       q = reinterpret_cast<const float*>(rotations.data + begin * rotations.strides[0]);
       for (std::int64_t f = 0; f < count; ++f)
         convert_and_hash<true>(rotations, joints, begin + f, 1, w.rotations.data(), root_hash, frame_hash + begin + f);
-    } else if (in_place) {
-      q = reinterpret_cast<const float*>(rotations.data + begin * rotations.strides[0]);
-      for (std::size_t f = 0; f < n; ++f)
-        frame_hash[static_cast<std::size_t>(begin) + f] =
-            engine::InputChecksum::frame_hash(q + f * per_frame, rotation_bytes, root_hash(begin + static_cast<std::int64_t>(f)));
-    } else if (contiguous && xyzw) {
-      convert_and_hash<true>(rotations, joints, begin, count, w.rotations.data(), root_hash, frame_hash + begin);
-    } else if (contiguous) {
-      convert_and_hash<false>(rotations, joints, begin, count, w.rotations.data(), root_hash, frame_hash + begin);
-    } else {  // float64 or strided quaternions: converted element by element, then hashed
-      convert_frames(rotations, xyzw, joints, begin, count, w.rotations.data());
+    } else if (!in_place && contiguous) {  // float32 quaternions: shuffled and hashed in one pass
+      if (xyzw) convert_and_hash<true>(rotations, joints, begin, count, w.rotations.data(), root_hash, frame_hash + begin);
+      else convert_and_hash<false>(rotations, joints, begin, count, w.rotations.data(), root_hash, frame_hash + begin);
+    } else {  // read in place, or float64 / strided quaternions converted element by element; then hashed
+      if (in_place) q = reinterpret_cast<const float*>(rotations.data + begin * rotations.strides[0]);
+      else convert_frames(rotations, xyzw, joints, begin, count, w.rotations.data());
       for (std::size_t f = 0; f < n; ++f)
         frame_hash[static_cast<std::size_t>(begin) + f] = engine::InputChecksum::frame_hash(
             q + f * per_frame, rotation_bytes, root_hash(begin + static_cast<std::int64_t>(f)));
