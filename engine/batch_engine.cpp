@@ -1,6 +1,7 @@
 #include "engine/batch_engine.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <optional>
@@ -42,6 +43,21 @@ float lane_rotation_change(const BatchState& state, int joints, const float* fra
     largest = std::max(largest, largest_rotation_change(frame + 4 * j, q, 1));
   }
   return largest;
+}
+
+// lane `lane` of anchor_q <- the AoS frame, each joint normalised and on local_q's side of the sphere (the
+// pose a capped repair measures its joints' turns from)
+void anchor_lane(BatchState& state, int joints, const float* frame, int lane) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  for (int j = 0; j < joints; ++j) {
+    const std::size_t column = static_cast<std::size_t>(j) * 4 * n + static_cast<std::size_t>(lane);
+    const float* q = state.local_q + column;
+    const float* a = frame + 4 * j;
+    const float dot = a[0] * q[0] + a[1] * q[n] + a[2] * q[2 * n] + a[3] * q[3 * n];
+    const float norm = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3]);
+    const float scale = (dot < 0.0f ? -1.0f : 1.0f) / (norm > 0.0f ? norm : 1.0f);
+    for (std::size_t c = 0; c < 4; ++c) state.anchor_q[column + c * n] = scale * a[c];
+  }
 }
 
 // lane `lane` of local_q <- the AoS frame
@@ -114,7 +130,13 @@ struct BatchEngine::State {
     BatchState& s = fix.state();
     const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
     kernels.gather(m, s, rotations, queue.data(), queued);
+    // a capped repair of frames that already moved (a polish) measures each joint's turn from the original
+    s.anchored = reference != nullptr && m.max_joint_change > 0.0f;
+    if (s.anchored)
+      for (int l = 0; l < queued; ++l)
+        anchor_lane(s, m.num_joints, reference + static_cast<std::size_t>(queue[static_cast<std::size_t>(l)]) * frame_floats, l);
     kernels.repair(m, s, params.method, nullptr);
+    s.anchored = false;
     for (int l = 0; l < queued; ++l) {
       DECLASH_ASSERT(s.valid[l]);
       const std::size_t frame = static_cast<std::size_t>(queue[static_cast<std::size_t>(l)]);

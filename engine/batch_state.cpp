@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "engine/assert.hpp"
+#include "engine/portable_math.hpp"
 
 namespace declash::engine {
 namespace {
@@ -132,6 +133,16 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   // the pull-back share is a fraction: clamp it into [0, 1]
   model_.prior_weight = params.prior_weight < 0.0f ? 0.0f : (params.prior_weight > 1.0f ? 1.0f : params.prior_weight);
   model_.relax_steps = params.relax_steps < 0 ? 0 : params.relax_steps;
+  // the setting is in degrees
+  model_.max_joint_change = params.max_joint_change > 0.0f ? float(double(params.max_joint_change) * (3.14159265358979323846 / 180.0)) : 0.0f;
+  model_.joint_caps = model_.max_joint_change > 0.0f ? BatchModel::kJointCapLevels : 0;
+  double cap = double(model_.max_joint_change);
+  for (int level = 0; level < model_.joint_caps; ++level, cap *= BatchModel::kJointCapGrowth) {
+    double sin_half = 0.0, cos_half = 1.0;
+    portable::sin_cos(0.5 * cap, sin_half, cos_half);
+    model_.joint_cap_cos_half[level] = float(cos_half);
+    model_.joint_cap_sin_half[level] = float(sin_half);
+  }
   return model_;
 }
 
@@ -147,7 +158,7 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
 
   // per-joint columns, then per-lane columns
   const auto spheres = static_cast<std::size_t>(max_sphere_pairs(max_joints));
-  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4, 4};
+  const std::size_t joint_columns[] = {4, 9, 3, 3, 3, 4, 4, 4, 4};
   Carver<float> floats(floats_);
   for (std::size_t c : joint_columns) floats.plan(joints * c * n);
   for (int k = 0; k < 4; ++k) floats.plan(n);
@@ -155,7 +166,7 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   floats.plan(3 * joints * 6 * (chunks + 1));
   floats.allocate();
   Carver<std::int32_t> ints(ints_);
-  for (int k = 0; k < 6; ++k) ints.plan(n);
+  for (int k = 0; k < 7; ++k) ints.plan(n);
   ints.plan(spheres + 1);
   ints.plan(capsules + 1);
   ints.allocate();
@@ -174,6 +185,7 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   state_.gradient = floats.take(joints * 4 * n);
   state_.origin_q = floats.take(joints * 4 * n);
   state_.accepted_q = floats.take(joints * 4 * n);
+  state_.anchor_q = floats.take(joints * 4 * n);
   state_.energy_sphere = floats.take(n);
   state_.energy_capsule = floats.take(n);
   state_.energy_total = floats.take(n);
@@ -186,6 +198,7 @@ BatchStateStore::BatchStateStore(int max_joints, int batch_frames) {
   state_.steps = ints.take(n);
   state_.moving = ints.take(n);
   state_.reverting = ints.take(n);
+  state_.cleared = ints.take(n);
   state_.live_sphere_pairs = ints.take(spheres + 1);
   state_.live_capsule_pairs = ints.take(capsules + 1);
   state_.sphere_live = bytes.take(spheres * chunks + 1);

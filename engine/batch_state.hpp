@@ -62,6 +62,15 @@ struct BatchModel {
   float margin = 0.0f;                // meters of clearance the optimiser aims for
   float prior_weight = 0.0f;          // in [0, 1]: share of the deviation from the original pull back per step
   int relax_steps = 0;                // halvings of the final move back towards the original (0: none)
+  // least change (issue 12): the caps on a joint's turn from its original that separate tries in turn,
+  // max_joint_change radians times 1, 2 and 4 (then none); joint_caps = 0: no cap (max_joint_change 0).
+  // cos and sin of half of each, computed once with engine/portable_math.hpp (the same bits everywhere)
+  static constexpr int kJointCapLevels = 4;
+  static constexpr double kJointCapGrowth = 1.5;
+  float max_joint_change = 0.0f;
+  int joint_caps = 0;
+  float joint_cap_cos_half[kJointCapLevels] = {1.0f, 1.0f, 1.0f, 1.0f};
+  float joint_cap_sin_half[kJointCapLevels] = {0.0f, 0.0f, 0.0f, 0.0f};
 };
 
 // The mutable data of one batch. All pointers come from one BatchStateStore.
@@ -77,6 +86,10 @@ struct BatchState {
   float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
   float* origin_q = nullptr;       // [J][4][lanes] method separate: local_q as the repair found it
   float* accepted_q = nullptr;     // [J][4][lanes] method separate: the last accepted iterate
+  // [J][4][lanes] method separate, with max_joint_change: the unit poses no joint may turn further than
+  // that from, when `anchored` (a polish, whose frames start from a blended pose); else origin_q
+  float* anchor_q = nullptr;
+  bool anchored = false;
   float* lane_sum = nullptr;       // [5][lanes] method separate: per-lane sums and line-search state
 
   float* energy_sphere = nullptr;   // [lanes] m^2
@@ -90,6 +103,7 @@ struct BatchState {
   std::int32_t* steps = nullptr;        // [lanes] gradient steps taken
   std::int32_t* moving = nullptr;       // [lanes] method separate: the lane steps this round
   std::int32_t* reverting = nullptr;    // [lanes] method separate: the lane's last step was rejected
+  std::int32_t* cleared = nullptr;      // [lanes] method separate: the descent cleared the lane
 
   // broadphase (engine/broadphase_batch.cpp): boxes, then which pairs may penetrate on which chunk
   float* pair_box = nullptr;            // [3][J][6][lanes / kChunkLanes + 1] joint, sphere and bone boxes

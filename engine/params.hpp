@@ -55,6 +55,10 @@ struct SeparateSettings {
   // least change (issue 12): halvings of the bisection that moves each cleared frame back towards its
   // original pose while it stays at E = 0 (0: off, the frame keeps the descent's margin)
   int relax_steps = 12;
+  // least change (issue 12): degrees any joint may turn from its original pose (0: no limit). The descent
+  // then spreads a correction over more joints instead of turning one far; a frame that cannot be cleared
+  // within it keeps its input bits (status unchanged)
+  float max_joint_change = 1.5f;
 };
 
 struct Params : CollisionModel, InputValidation, SolverSettings, SeparateSettings {};
@@ -80,6 +84,7 @@ void for_each_recorded_param(P& p, Visitor&& visit) {
   visit("prior_weight", p.prior_weight);
   visit("falloff_frames", p.falloff_frames);
   visit("relax_steps", p.relax_steps);
+  visit("max_joint_change", p.max_joint_change);
 }
 
 }  // namespace declash::engine

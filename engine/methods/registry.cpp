@@ -17,6 +17,9 @@ const MethodParam kSeparateParams[] = {
     {"relax_steps", "--relax-steps",
      "Method separate: halvings of the final move back towards the original pose while clear (0: off)", nullptr,
      &Params::relax_steps, 0.0, 60.0},
+    {"max_joint_change", "--max-joint-change",
+     "Method separate: degrees any joint may turn from its original pose (0: no limit)", &Params::max_joint_change,
+     nullptr, 0.0, 180.0},
 };
 
 const MethodEntry kMethods[] = {

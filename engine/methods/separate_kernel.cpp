@@ -67,17 +67,6 @@ void keep_or_revert(float* __restrict q, float* __restrict accepted, const std::
   }
 }
 
-// active &= (deepest penetration > threshold); returns the number of lanes still active
-int update_mask_penetration(const float* __restrict penetration, float threshold, std::int32_t* __restrict active,
-                            std::size_t n) {
-  int remaining = 0;
-  for (std::size_t l = 0; l < n; ++l) {
-    active[l] = active[l] & (penetration[l] > threshold ? 1 : 0);
-    remaining += active[l];
-  }
-  return remaining;
-}
-
 void count_step(const std::int32_t* __restrict active, std::int32_t* __restrict steps, std::size_t n) {
   for (std::size_t l = 0; l < n; ++l) steps[l] += active[l];
 }
@@ -156,6 +145,53 @@ void separate_step_joint(float* __restrict q, const float* __restrict q0, const 
     q[n + l] = lane_select(on, x * inv, qx);
     q[2 * n + l] = lane_select(on, y * inv, qy);
     q[3 * n + l] = lane_select(on, z * inv, qz);
+  }
+}
+
+// Least change (issue 12): q <- on ? the point of the geodesic ball of rotation angle cap around q0 nearest
+// to q : q, for one joint (cos_half, sin_half: of cap / 2). Outside the ball, q is moved along the great
+// circle through q0 and q to the ball's edge, so no joint turns more than cap from the pose the descent
+// started from: a joint that reached it stops and the others take up the rest of the separation.
+void cap_joint_change(float* __restrict q, const float* __restrict q0, float cos_half, float sin_half,
+                      const std::int32_t* __restrict on, std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const float aw = q0[l], ax = q0[n + l], ay = q0[2 * n + l], az = q0[3 * n + l];
+    const float raw = aw * q[l] + ax * q[n + l] + ay * q[2 * n + l] + az * q[3 * n + l];
+    const float sign = raw < 0.0f ? -1.0f : 1.0f;  // q and -q are the same rotation: take q0's side
+    const float dot = sign * raw;
+    const float uw = sign * q[l] - dot * aw;
+    const float ux = sign * q[n + l] - dot * ax;
+    const float uy = sign * q[2 * n + l] - dot * ay;
+    const float uz = sign * q[3 * n + l] - dot * az;
+    const float length = lane_sqrt(uw * uw + ux * ux + uy * uy + uz * uz);
+    const std::int32_t outside = on[l] & (dot < cos_half ? 1 : 0) & (length > kTiny ? 1 : 0);
+    const float s = sin_half / lane_max(length, kTiny);
+    q[l] = lane_select(outside, cos_half * aw + s * uw, q[l]);
+    q[n + l] = lane_select(outside, cos_half * ax + s * ux, q[n + l]);
+    q[2 * n + l] = lane_select(outside, cos_half * ay + s * uy, q[2 * n + l]);
+    q[3 * n + l] = lane_select(outside, cos_half * az + s * uz, q[3 * n + l]);
+  }
+}
+
+// g <- g without its part along d where the joint is at the edge of that ball and g points outwards (the
+// step, along -g, would turn it further from q0: g.d > 0 with d the tangent part of q0 - q), for one joint.
+// The descent then slides along the edge instead of pushing into the cap that cap_joint_change restores.
+void block_outward_gradient(float* __restrict g, const float* __restrict q, const float* __restrict q0,
+                            float edge_cos, std::size_t n) {
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t l = 0; l < n; ++l) {
+    const auto [qw, qx, qy, qz, dw, dx, dy, dz] = tangent_deviation(q, q0, l, n);
+    const float dot = q0[l] * qw + q0[n + l] * qx + q0[2 * n + l] * qy + q0[3 * n + l] * qz;
+    const float gw = g[l], gx = g[n + l], gy = g[2 * n + l], gz = g[3 * n + l];
+    const float gd = gw * dw + gx * dx + gy * dy + gz * dz;
+    const float dd = dw * dw + dx * dx + dy * dy + dz * dz;
+    const std::int32_t block = (lane_max(dot, -dot) <= edge_cos ? 1 : 0) & (gd > 0.0f ? 1 : 0) & (dd > kTiny ? 1 : 0);
+    const float k = lane_select(block, gd / lane_max(dd, kTiny), 0.0f);
+    g[l] = gw - k * dw;
+    g[n + l] = gx - k * dx;
+    g[2 * n + l] = gy - k * dy;
+    g[3 * n + l] = gz - k * dz;
   }
 }
 
@@ -249,22 +285,46 @@ void relax_towards_origin(const BatchModel& model, BatchState& state) {
     towards_joint(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.accepted_q + j * 4 * n, hi, at_hi, n);
 }
 
-}  // namespace
+// Least change (issue 12): a joint may turn at most this far from its anchor in one descent (capped:
+// cos and sin of half the angle), or without limit
+struct JointCap {
+  bool on = false;
+  float cos_half = 1.0f;
+  float sin_half = 0.0f;
+};
 
-void repair_separate(const BatchModel& model, BatchState& state) {
+// cleared |= active & (deepest penetration <= threshold), then active &= !that; returns the lanes still active
+int update_mask_cleared(const float* __restrict penetration, float threshold, std::int32_t* __restrict active,
+                        std::int32_t* __restrict cleared, std::size_t n) {
+  int remaining = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    const std::int32_t clear = active[l] & (penetration[l] <= threshold ? 1 : 0);
+    cleared[l] |= clear;
+    active[l] = active[l] & (clear ^ 1);
+    remaining += active[l];
+  }
+  return remaining;
+}
+
+// per joint: q <- start where on (a lane descending again from the pose it started from), and the
+// accepted iterate with it
+void restart_joint(float* __restrict q, float* __restrict accepted, const float* __restrict start,
+                   const std::int32_t* __restrict on, std::size_t n) {
+  for (std::size_t c = 0; c < 4; ++c) {
+    #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+    for (std::size_t l = 0; l < n; ++l) {
+      q[c * n + l] = lane_select(on[l], start[c * n + l], q[c * n + l]);
+      accepted[c * n + l] = lane_select(on[l], start[c * n + l], accepted[c * n + l]);
+    }
+  }
+}
+
+// The descent of the active lanes from their current pose (the accepted iterate) until each clears every
+// reach by margin / 2 (cleared), stalls or spends model.steps steps, every joint within `cap` of anchor.
+void descend(const BatchModel& model, BatchState& state, const JointCap& cap, const float* anchor) {
   const BatchModel& inflated = model.inflated ? *model.inflated : model;
   const std::size_t n = static_cast<std::size_t>(state.lanes);
   const std::size_t joints = static_cast<std::size_t>(model.num_joints);
-  for (std::size_t l = 0; l < n; ++l) {
-    state.active[l] = state.valid[l];
-    state.steps[l] = 0;
-  }
-  // start from unit quaternions and remember them: the pull back aims there
-  for (std::size_t j = 1; j < joints; ++j) normalize_joint(state.local_q + j * 4 * n, state.valid, n);
-  project_joints(model, state, state.valid);
-  std::memcpy(state.origin_q, state.local_q, joints * 4 * n * sizeof(float));
-
-  std::memcpy(state.accepted_q, state.local_q, joints * 4 * n * sizeof(float));
   float* gg = state.lane_sum;
   float* gd = state.lane_sum + n;
   float* dd = state.lane_sum + 2 * n;
@@ -273,21 +333,29 @@ void repair_separate(const BatchModel& model, BatchState& state) {
   std::int32_t* moves = state.moving;
   std::int32_t* revert = state.reverting;
   for (std::size_t l = 0; l < n; ++l) {
-    best[l] = std::numeric_limits<float>::infinity();
-    radius[l] = kMaxStep;
+    best[l] = lane_select(state.active[l], std::numeric_limits<float>::infinity(), best[l]);
+    radius[l] = lane_select(state.active[l], kMaxStep, radius[l]);
   }
   const float threshold = 0.5f * inflated.margin;
+  // a joint within about 0.002 degrees of the cap counts as on its edge (the projection lands there
+  // only to float rounding)
+  const float cap_edge = cap.cos_half + 2.5e-7f;
   // the last round only evaluates (and reverts) the last step taken
   for (int step = 0; step <= model.steps; ++step) {
     forward_kinematics(inflated, state);
     cull_pairs(inflated, state, state.active, false);
     energy_gradient(inflated, state);
     // a lane that clears every reach by margin / 2 is done, at this very iterate
-    update_mask_penetration(state.penetration, threshold, state.active, n);
+    update_mask_cleared(state.penetration, threshold, state.active, state.cleared, n);
     const int remaining = line_search(state.energy_total, best, radius, state.active, moves, revert, n);
     for (std::size_t j = 1; j < joints; ++j)
       keep_or_revert(state.local_q + j * 4 * n, state.accepted_q + j * 4 * n, moves, revert, n);
     if (remaining == 0 || step == model.steps) break;
+    if (cap.on) {
+      for (std::size_t j = 1; j < joints; ++j)
+        block_outward_gradient(state.gradient + j * 4 * n, state.local_q + j * 4 * n, anchor + j * 4 * n,
+                               cap_edge, n);
+    }
     std::memset(state.lane_sum, 0, 3 * n * sizeof(float));
     for (std::size_t j = 1; j < joints; ++j)
       deviation_sums(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd, dd, n);
@@ -297,11 +365,56 @@ void repair_separate(const BatchModel& model, BatchState& state) {
     for (std::size_t j = 1; j < joints; ++j)
       separate_step_joint(state.local_q + j * 4 * n, state.origin_q + j * 4 * n, state.gradient + j * 4 * n, gg, gd,
                           moves, n);
+    if (cap.on) {
+      for (std::size_t j = 1; j < joints; ++j)
+        cap_joint_change(state.local_q + j * 4 * n, anchor + j * 4 * n, cap.cos_half, cap.sin_half, moves, n);
+    }
     project_joints(model, state, moves);
     count_step(moves, state.steps, n);
   }
-  if (model.relax_steps > 0) relax_towards_origin(model, state);
 }
 
+}  // namespace
+
+// Least change (issue 12): with model.max_joint_change set, a lane first descends with no joint turning
+// further than that from its original; a lane that cannot clear within it goes on from where it stalled
+// with the cap grown by kJointCapGrowth, model.joint_caps times in all. One that no cap cleared starts
+// over from its original without a cap, the descent of max_joint_change 0 exactly: a frame turns a joint
+// only about as far as it needs, and every frame the uncapped descent repairs is still repaired.
+void repair_separate(const BatchModel& model, BatchState& state) {
+  const std::size_t n = static_cast<std::size_t>(state.lanes);
+  const std::size_t joints = static_cast<std::size_t>(model.num_joints);
+  for (std::size_t l = 0; l < n; ++l) {
+    state.active[l] = state.valid[l];
+    state.cleared[l] = 0;
+    state.steps[l] = 0;
+  }
+  // start from unit quaternions and remember them: the pull back aims there
+  for (std::size_t j = 1; j < joints; ++j) normalize_joint(state.local_q + j * 4 * n, state.valid, n);
+  project_joints(model, state, state.valid);
+  std::memcpy(state.origin_q, state.local_q, joints * 4 * n * sizeof(float));
+  std::memcpy(state.accepted_q, state.local_q, joints * 4 * n * sizeof(float));
+  const float* anchor = state.anchored ? state.anchor_q : state.origin_q;
+  for (int level = 0; level <= model.joint_caps; ++level) {
+    if (level > 0) {
+      // the lanes not cleared yet
+      int again = 0;
+      for (std::size_t l = 0; l < n; ++l) {
+        state.active[l] = state.valid[l] & (state.cleared[l] ^ 1);
+        again += state.active[l];
+      }
+      if (again == 0) break;
+      if (level == model.joint_caps) {
+        for (std::size_t j = 1; j < joints; ++j)
+          restart_joint(state.local_q + j * 4 * n, state.accepted_q + j * 4 * n, state.origin_q + j * 4 * n,
+                        state.active, n);
+      }
+    }
+    JointCap cap;
+    if (level < model.joint_caps) cap = {true, model.joint_cap_cos_half[level], model.joint_cap_sin_half[level]};
+    descend(model, state, cap, anchor);
+  }
+  if (model.relax_steps > 0) relax_towards_origin(model, state);
+}
 
 }  // namespace declash::engine::DECLASH_KERNEL_NS

@@ -142,7 +142,8 @@ TEST(RepairSeparate, CollidingFramesEndAtExactlyZeroEnergy) {
                   fixtures::energy_norm_rounding(skel, Params{}, written, fixtures::fk_distance_rounding(skel)))
           << "frame " << f;
       zero += e == 0.0 ? 1 : 0;
-      EXPECT_LT(s.steps, Params{}.steps) << "frame " << f << " used the whole budget";
+      // the budget: params.steps per cap level, and once more without a cap (engine/methods/separate_kernel.cpp)
+      EXPECT_LT(s.steps, Params{}.steps * (BatchModel::kJointCapLevels + 1)) << "frame " << f << " used the whole budget";
       EXPECT_NEAR(s.rotation_change,
                   largest_rotation_change(&r.input[f * static_cast<std::size_t>(skel.num_joints) * 4],
                                           &r.output[f * static_cast<std::size_t>(skel.num_joints) * 4], skel.num_joints),
@@ -166,7 +167,10 @@ TEST(RepairSeparate, StepsDoNotDependOnUnits) {
   for (float& t : spec.joint_offset) t *= 1000.0f;
   Skeleton mm = build_skeleton(spec, Params{});
   const std::vector<float> input = colliding_frames(skel, seed, 32);
+  // the joint cap is an angle, unit-free by construction; without it the descent's steps must agree
+  // exactly (with it, a joint's cap test can round differently at the two scales and the paths part)
   Params p_m = separate_params();
+  p_m.max_joint_change = 0.0f;
   Params p_mm = p_m;
   p_mm.margin *= 1000.0f;
   p_mm.tolerance *= 1000.0f;
@@ -228,6 +232,66 @@ TEST(RepairSeparate, PriorPullKeepsRotationChangeAtMostTheUnpulledOne) {
   std::sort(ca.begin(), ca.end());
   std::sort(cb.begin(), cb.end());
   EXPECT_LE(cb[cb.size() / 2], ca[ca.size() / 2] * 1.02);
+}
+
+TEST(RepairSeparate, JointCapRepairsEveryFrameTheUncappedDescentDoesAndTurnsJointsLess) {
+  // least change (issue 12): with a cap on each joint's turn the descent spreads a correction over more
+  // joints; a frame no cap clears gets the uncapped descent, so nothing the uncapped one repairs is lost
+  for (const Skeleton& skel : {fixtures::smpl24(), fixtures::robot()}) {
+    const unsigned seed = 1707;
+    SCOPED_TRACE("seed " + std::to_string(seed) + " joints " + std::to_string(skel.num_joints));
+    const std::vector<float> input = colliding_frames(skel, seed, 96);
+    Params free = separate_params();
+    free.max_joint_change = 0.0f;
+    Params capped = free;
+    capped.max_joint_change = 1.5f;
+    const Repair a = run_engine(skel, free, input, 32);
+    const Repair b = run_engine(skel, capped, input, 32);
+    const float cap = 1.5f * 3.14159265f / 180.0f;
+    double sum_a = 0.0, sum_b = 0.0;
+    int within_cap_a = 0, within_cap_b = 0;
+    for (std::size_t f = 0; f < a.stats.size(); ++f) {
+      if (a.stats[f].status == FrameStatus::repaired) {
+        EXPECT_EQ(b.stats[f].status, FrameStatus::repaired) << "frame " << f;
+      }
+      if (b.stats[f].status != FrameStatus::repaired) continue;
+      // E = 0 of the written pose, independently in double
+      const double e = fixtures::pose_energy(skel, Params{}, fixtures::from_wxyz(b.output, skel.num_joints, f)).total;
+      EXPECT_LT(e, 1e-12) << "frame " << f;
+      sum_a += double(a.stats[f].rotation_change);
+      sum_b += double(b.stats[f].rotation_change);
+      within_cap_a += a.stats[f].rotation_change <= cap * 1.0001f ? 1 : 0;
+      within_cap_b += b.stats[f].rotation_change <= cap * 1.0001f ? 1 : 0;
+    }
+    // the cap binds: more frames keep every joint within it, and the joints turn less in all (these
+    // fixture contacts are deep: the frames no cap level clears get the uncapped descent's pose)
+    EXPECT_GT(within_cap_b, within_cap_a);
+    EXPECT_LT(sum_b, sum_a);
+  }
+}
+
+TEST(RepairSeparate, JointCapOfHalfATurnChangesNothing) {
+  // no rotation is further than 180 degrees from another: the cap never binds, and every frame the
+  // uncapped descent clears gets its output bit for bit (the cap's tests and projections are inert where
+  // they do not bind; a frame it does not clear goes on to the next levels, so it may differ)
+  const Skeleton skel = fixtures::smpl24();
+  const std::vector<float> input = colliding_frames(skel, 1708, 64);
+  Params free = separate_params();
+  free.max_joint_change = 0.0f;
+  Params wide = free;
+  wide.max_joint_change = 180.0f;
+  const Repair a = run_engine(skel, free, input, 32);
+  const Repair b = run_engine(skel, wide, input, 32);
+  const std::size_t per_frame = static_cast<std::size_t>(skel.num_joints) * 4;
+  int compared = 0;
+  for (std::size_t f = 0; f < a.stats.size(); ++f) {
+    if (a.stats[f].status != FrameStatus::repaired) continue;
+    ++compared;
+    for (std::size_t k = 0; k < per_frame; ++k)
+      ASSERT_EQ(a.output[f * per_frame + k], b.output[f * per_frame + k]) << "frame " << f << " float " << k;
+    EXPECT_EQ(a.stats[f].steps, b.stats[f].steps) << "frame " << f;
+  }
+  EXPECT_GE(compared, 60);
 }
 
 TEST(RepairSeparate, RelaxingMovesEachFrameLessAndKeepsItClear) {

@@ -55,6 +55,8 @@ Params method_params(Method method, int falloff = 6, int steps = 120) {
   p.method = method;
   p.falloff_frames = falloff;
   p.steps = steps;
+  // a starved optimiser is one descent of `steps` steps: no joint-cap levels to go on with
+  if (steps < 10) p.max_joint_change = 0.0f;
   return p;
 }
 
