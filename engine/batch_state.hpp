@@ -65,12 +65,12 @@ struct BatchModel {
   // least change (issue 12): the caps on a joint's turn from its original that separate tries in turn,
   // max_joint_change radians times 1, 2 and 4 (then none); joint_caps = 0: no cap (max_joint_change 0).
   // cos and sin of half of each, computed once with engine/portable_math.hpp (the same bits everywhere)
-  static constexpr int kJointCapLevels = 4;
-  static constexpr double kJointCapGrowth = 1.5;
+  static constexpr int kJointCapLevels = 6;
+  static constexpr double kJointCapGrowth = 1.3;
   float max_joint_change = 0.0f;
   int joint_caps = 0;
-  float joint_cap_cos_half[kJointCapLevels] = {1.0f, 1.0f, 1.0f, 1.0f};
-  float joint_cap_sin_half[kJointCapLevels] = {0.0f, 0.0f, 0.0f, 0.0f};
+  float joint_cap_cos_half[kJointCapLevels] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
+  float joint_cap_sin_half[kJointCapLevels] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
 };
 
 // The mutable data of one batch. All pointers come from one BatchStateStore.

@@ -58,7 +58,7 @@ struct SeparateSettings {
   // least change (issue 12): degrees any joint may turn from its original pose (0: no limit). The descent
   // then spreads a correction over more joints instead of turning one far; a frame that cannot be cleared
   // within it keeps its input bits (status unchanged)
-  float max_joint_change = 1.5f;
+  float max_joint_change = 1.0f;
 };
 
 struct Params : CollisionModel, InputValidation, SolverSettings, SeparateSettings {};

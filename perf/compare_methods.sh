@@ -38,6 +38,8 @@ import_bvh bandai "$real/bandai" cm
 import_bvh cmu "$real/cmu" 0.056
 import_bvh xia "$real/xia" 0.056
 import_bvh pymo "$real/pymo" in
+# the real AIST++ clip (SMPL axis-angle): the one real corpus here with contacts under the default rules
+if [ -d "$real/smpl/aist" ] && "$declash" import smpl "$real/smpl/aist" -o "$work/aist.h5" --force -q; then corpora+=(aist); fi
 
 # one JSON field of a flat JSON file
 field() { awk -v key="\"$2\":" '$1 == key { v = $2; sub(/,$/, "", v); print v; exit }' "$1"; }
@@ -46,7 +48,7 @@ printf '| corpus | method | colliding | within 0.1 mm | within 1 mm | E = 0 | me
 printf '| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n'
 for c in "${corpora[@]}"; do
   rest=""
-  case "$c" in gen*|shallow|deep) ;; *) rest="--exclude-rest-overlaps" ;; esac
+  case "$c" in gen*|shallow|deep|aist) ;; *) rest="--exclude-rest-overlaps" ;; esac
   for m in seed separate; do
     # shellcheck disable=SC2086
     "$declash" repair "$work/$c.h5" -o "$work/${c}_$m.h5" --method "$m" --threads "$threads" --json "$work/${c}_$m.json" -q --force $rest $extra
@@ -61,3 +63,15 @@ for c in "${corpora[@]}"; do
              c, m, n, a * p, b * p, z * p, med * d, mx * d, 100 * j, 100 * cj, (s > 0 ? n / s : 0) }'
   done
 done
+
+# like for like: each method's largest change on the colliding frames both repaired (needs h5py)
+python="${PYTHON:-python3}"
+if "$python" -c 'import h5py' 2>/dev/null; then
+  printf '\n| corpus | colliding | repaired by both | seed: median / max on those (deg) | separate: median / max on those (deg) | colliding frames within seed'"'"'s largest change: seed / separate |\n'
+  printf '| --- | ---: | ---: | ---: | ---: | ---: |\n'
+  for c in "${corpora[@]}"; do
+    "$python" "$here/like_for_like.py" "$work/$c.h5" "$work/${c}_seed.h5" "$work/${c}_separate.h5" "$c"
+  done
+else
+  echo "(like-for-like table left out: $python has no h5py; apt-get install python3-h5py)" >&2
+fi
