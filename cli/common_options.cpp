@@ -79,7 +79,10 @@ void add_repair_options(CLI::App& cmd, RunOptions& o, bool for_check) {
   if (!for_check)
     cmd.add_option("--method", o.method, help)->check(CLI::IsMember(names))->capture_default_str();
   option(cmd.add_option("--step-size", p.step_size, "Gradient step size eta")->capture_default_str());
-  option(cmd.add_option("--steps", p.steps, "Gradient steps per colliding frame (separate: per descent, one for each --max-joint-change level)")->capture_default_str());
+  option(cmd.add_option("--steps", p.steps,
+                        "Gradient steps per colliding frame (separate: per descent, one for each "
+                        "--max-joint-change level)")
+             ->capture_default_str());
   option(cmd.add_option("--tolerance", p.tolerance, "Meters: deepest remaining penetration that counts as repaired")
              ->capture_default_str());
   o.checks.greater_than("--step-size", p.step_size, 0.0f);

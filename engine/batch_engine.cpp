@@ -130,8 +130,9 @@ struct BatchEngine::State {
     BatchState& s = fix.state();
     const std::size_t frame_floats = static_cast<std::size_t>(m.num_joints) * 4;
     kernels.gather(m, s, rotations, queue.data(), queued);
-    // a capped repair of frames that already moved (a polish) measures each joint's turn from the original
-    s.anchored = reference != nullptr && m.max_joint_change > 0.0f;
+    // a capped repair measures each joint's turn from the original frames where the engine keeps them
+    // (a temporal method): a polish starts from a blended pose, not from the original
+    s.anchored = reference != nullptr && m.joint_caps > 0;
     if (s.anchored)
       for (int l = 0; l < queued; ++l)
         anchor_lane(s, m.num_joints, reference + static_cast<std::size_t>(queue[static_cast<std::size_t>(l)]) * frame_floats, l);

@@ -133,10 +133,9 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   // the pull-back share is a fraction: clamp it into [0, 1]
   model_.prior_weight = params.prior_weight < 0.0f ? 0.0f : (params.prior_weight > 1.0f ? 1.0f : params.prior_weight);
   model_.relax_steps = params.relax_steps < 0 ? 0 : params.relax_steps;
-  // the setting is in degrees
-  model_.max_joint_change = params.max_joint_change > 0.0f ? float(double(params.max_joint_change) * (3.14159265358979323846 / 180.0)) : 0.0f;
-  model_.joint_caps = model_.max_joint_change > 0.0f ? BatchModel::kJointCapLevels : 0;
-  double cap = double(model_.max_joint_change);
+  model_.joint_caps = params.max_joint_change > 0.0f ? BatchModel::kJointCapLevels : 0;
+  // the setting is in degrees; the first cap is held as a float radian, as the kernels' floats are
+  double cap = double(float(double(params.max_joint_change) * (3.14159265358979323846 / 180.0)));
   for (int level = 0; level < model_.joint_caps; ++level, cap *= BatchModel::kJointCapGrowth) {
     double sin_half = 0.0, cos_half = 1.0;
     portable::sin_cos(0.5 * cap, sin_half, cos_half);

@@ -63,14 +63,13 @@ struct BatchModel {
   float prior_weight = 0.0f;          // in [0, 1]: share of the deviation from the original pull back per step
   int relax_steps = 0;                // halvings of the final move back towards the original (0: none)
   // least change (issue 12): the caps on a joint's turn from its original that separate tries in turn,
-  // max_joint_change radians times 1, 2 and 4 (then none); joint_caps = 0: no cap (max_joint_change 0).
-  // cos and sin of half of each, computed once with engine/portable_math.hpp (the same bits everywhere)
+  // params.max_joint_change times kJointCapGrowth^level (then none); joint_caps = 0: no cap at all. cos and
+  // sin of half of each, computed once with engine/portable_math.hpp (the same bits everywhere)
   static constexpr int kJointCapLevels = 6;
   static constexpr double kJointCapGrowth = 1.3;
-  float max_joint_change = 0.0f;
   int joint_caps = 0;
-  float joint_cap_cos_half[kJointCapLevels] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
-  float joint_cap_sin_half[kJointCapLevels] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  float joint_cap_cos_half[kJointCapLevels] = {};
+  float joint_cap_sin_half[kJointCapLevels] = {};
 };
 
 // The mutable data of one batch. All pointers come from one BatchStateStore.
@@ -86,8 +85,8 @@ struct BatchState {
   float* gradient = nullptr;       // [J][4][lanes] tangent gradient dE/dq_j (0 for the root)
   float* origin_q = nullptr;       // [J][4][lanes] method separate: local_q as the repair found it
   float* accepted_q = nullptr;     // [J][4][lanes] method separate: the last accepted iterate
-  // [J][4][lanes] method separate, with max_joint_change: the unit poses no joint may turn further than
-  // that from, when `anchored` (a polish, whose frames start from a blended pose); else origin_q
+  // [J][4][lanes] method separate, with joint caps: the unit poses no joint may turn further than a cap
+  // from, when `anchored` (the frames' originals, which a polish no longer starts from); else origin_q
   float* anchor_q = nullptr;
   bool anchored = false;
   float* lane_sum = nullptr;       // [5][lanes] method separate: per-lane sums and line-search state

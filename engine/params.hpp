@@ -57,7 +57,8 @@ struct SeparateSettings {
   int relax_steps = 12;
   // least change (issue 12): degrees any joint may turn from its original pose (0: no limit). The descent
   // then spreads a correction over more joints instead of turning one far; a frame that cannot be cleared
-  // within it keeps its input bits (status unchanged)
+  // within it tries caps 1.3x larger, six levels in all, then the uncapped descent
+  // (engine/methods/separate_kernel.cpp)
   float max_joint_change = 1.0f;
 };
 

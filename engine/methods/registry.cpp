@@ -18,8 +18,9 @@ const MethodParam kSeparateParams[] = {
      "Method separate: halvings of the final move back towards the original pose while clear (0: off)", nullptr,
      &Params::relax_steps, 0.0, 60.0},
     {"max_joint_change", "--max-joint-change",
-     "Method separate: degrees a joint may turn from its original pose; a frame that cannot be cleared within it tries 1.3x that, six levels, then no cap (0: no cap)", &Params::max_joint_change,
-     nullptr, 0.0, 180.0},
+     "Method separate: degrees a joint may turn from its original pose; a frame that cannot be cleared "
+     "within it tries 1.3x that, six levels, then no cap (0: no cap)",
+     &Params::max_joint_change, nullptr, 0.0, 180.0},
 };
 
 const MethodEntry kMethods[] = {

@@ -376,9 +376,9 @@ void descend(const BatchModel& model, BatchState& state, const JointCap& cap, co
 
 }  // namespace
 
-// Least change (issue 12): with model.max_joint_change set, a lane first descends with no joint turning
-// further than that from its original; a lane that cannot clear within it goes on from where it stalled
-// with the cap grown by kJointCapGrowth, model.joint_caps times in all. One that no cap cleared starts
+// Least change (issue 12): with model.joint_caps set (params.max_joint_change), a lane first descends with
+// no joint turning further than that from its original; a lane that cannot clear within it goes on from
+// where it stalled with the cap grown by kJointCapGrowth, model.joint_caps levels in all. One that no cap cleared starts
 // over from its original without a cap, the descent of max_joint_change 0 exactly: a frame turns a joint
 // only about as far as it needs, and every frame the uncapped descent repairs is still repaired.
 void repair_separate(const BatchModel& model, BatchState& state) {
