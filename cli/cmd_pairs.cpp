@@ -106,7 +106,10 @@ void run_robot(PairsOptions& o) {
   for (std::size_t c = 0; c < robot.coordinate_joint.size(); ++c) {
     const engine::JointDof& d = spec.joint_dof[robot.coordinate_skeleton_joint[c]];
     char range[96] = "";
-    if (d.limited()) std::snprintf(range, sizeof(range), " [%.4g, %.4g]", double(d.lower), double(d.upper));
+    if (engine::ball_has_cone(d))
+      std::snprintf(range, sizeof(range), " up to %.4g rad", double(d.upper));
+    else if (d.limited())
+      std::snprintf(range, sizeof(range), " [%.4g, %.4g]", double(d.lower), double(d.upper));
     out << (c % 3 == 0 ? "\n    " : "  ") << robot.coordinate_joint[c] << " (" << engine::dof_type_name(d.type) << range << ")";
   }
   out << "\n";

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -70,12 +71,13 @@ double gap(const Model& m, const Shape& s, const std::vector<Vec>& x) {
          static_cast<double>(m.skel.bone_radius[static_cast<std::size_t>(s.b)]);
 }
 
-// hinge coordinates that move one shape relative to the other: on one shape's chain to the root, not both
-std::vector<int> moving_coordinates(const Model& m, const Shape& s) {
+// the joints whose motion moves one shape relative to the other (on one shape's chain to the root, not
+// both): hinges and ball joints
+std::vector<int> moving_joints(const Model& m, const Shape& s) {
   const auto& P = m.spec.joint_parent;
   auto chain = [&](int joint) {
     std::vector<int> c;
-    for (int j = s.capsule ? P[static_cast<std::size_t>(joint)] : P[static_cast<std::size_t>(joint)]; j > 0; j = P[static_cast<std::size_t>(j)]) c.push_back(j);
+    for (int j = P[static_cast<std::size_t>(joint)]; j > 0; j = P[static_cast<std::size_t>(j)]) c.push_back(j);
     std::sort(c.begin(), c.end());
     return c;
   };
@@ -83,34 +85,79 @@ std::vector<int> moving_coordinates(const Model& m, const Shape& s) {
   std::vector<int> either;
   std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(either));
   std::vector<int> out;
-  for (const int j : either)
-    if (m.spec.joint_dof[static_cast<std::size_t>(j)].type == engine::DofType::hinge) out.push_back(j);
+  for (const int j : either) {
+    const engine::DofType t = m.spec.joint_dof[static_cast<std::size_t>(j)].type;
+    if (t == engine::DofType::hinge || t == engine::DofType::ball) out.push_back(j);
+  }
   return out;
 }
 
-// projected gradient descent on the chain's hinge angles until the pair is `depth` inside; returns the gap
+// A ball joint's coordinates (w, x, y, z: its turn from its frame) turned by the rotation vector v in its
+// own frame, then put back into its cone (the angle clipped, the axis kept) when it has one.
+void turn_ball(const engine::JointDof& d, double* q, const Vec& v) {
+  const double angle = v.norm();
+  Quat r(q[0], q[1], q[2], q[3]);
+  if (angle > 0.0) r = r * Quat(Eigen::AngleAxisd(angle, v / angle));
+  r.normalize();
+  if (r.w() < 0.0) r.coeffs() *= -1.0;
+  if (engine::ball_has_cone(d) && 2.0 * std::acos(std::min(1.0, r.w())) > static_cast<double>(d.upper)) {
+    const double half = 0.5 * static_cast<double>(d.upper);
+    const Vec axis = r.vec().normalized();
+    r = Quat(std::cos(half), std::sin(half) * axis.x(), std::sin(half) * axis.y(), std::sin(half) * axis.z());
+  }
+  q[0] = r.w(), q[1] = r.x(), q[2] = r.y(), q[3] = r.z();
+}
+
+// One step of `step` against a joint's part of the gap's gradient (`grad` over the whole gradient's
+// `norm`: one angle per hinge, a rotation vector of three per ball), within its range.
+void step_joint(const engine::JointDof& d, double* q, const std::array<double, 3>& grad, double norm, double step) {
+  if (d.type == engine::DofType::ball) {
+    turn_ball(d, q, Vec(-step * grad[0] / norm, -step * grad[1] / norm, -step * grad[2] / norm));
+    return;
+  }
+  double lo, hi;
+  usable_range(d, &lo, &hi);
+  q[0] = std::clamp(q[0] - step * grad[0] / norm, lo, hi);
+}
+
+// projected gradient descent on the chain's hinge angles and ball turns until the pair is `depth` inside;
+// returns the gap
 double drive_into(const Model& m, const Shape& s, const Quat& root, const Vec& root_pos, double depth, std::vector<double>& coords) {
-  const std::vector<int> joints = moving_coordinates(m, s);
+  const std::vector<int> joints = moving_joints(m, s);
   std::vector<Vec> x;
   forward(m, root, root_pos, coords, x);
   double g = gap(m, s, x);
   if (joints.empty()) return g;
   double step = 0.2;  // radians per unit gradient, adapted
+  auto dof = [&](std::size_t k) -> const engine::JointDof& { return m.spec.joint_dof[static_cast<std::size_t>(joints[k])]; };
+  auto at = [&](std::vector<double>& c, std::size_t k) { return c.data() + m.offset[static_cast<std::size_t>(joints[k])]; };
   for (int iter = 0; iter < 120 && g > -depth; ++iter) {
-    std::vector<double> grad(joints.size());
+    // gap's gradient: per hinge its angle, per ball a turn about each axis of its own frame
+    std::vector<std::array<double, 3>> grad(joints.size(), {0.0, 0.0, 0.0});
     double norm = 0.0;
     for (std::size_t k = 0; k < joints.size(); ++k) {
-      double& c = coords[static_cast<std::size_t>(m.offset[static_cast<std::size_t>(joints[k])])];
-      const double keep = c, h = 1e-5;
-      c = keep + h;
-      forward(m, root, root_pos, coords, x);
-      const double up = gap(m, s, x);
-      c = keep - h;
-      forward(m, root, root_pos, coords, x);
-      const double down = gap(m, s, x);
-      c = keep;
-      grad[k] = (up - down) / (2.0 * h);
-      norm += grad[k] * grad[k];
+      const bool ball = dof(k).type == engine::DofType::ball;
+      for (int axis = 0; axis < (ball ? 3 : 1); ++axis) {
+        const double h = 1e-5;
+        double* c = at(coords, k);
+        const std::array<double, 4> keep{c[0], ball ? c[1] : 0.0, ball ? c[2] : 0.0, ball ? c[3] : 0.0};
+        double gaps[2];
+        for (int side = 0; side < 2; ++side) {
+          const double by = side == 0 ? h : -h;
+          if (ball) {
+            Quat r(keep[0], keep[1], keep[2], keep[3]);
+            r = r * Quat(Eigen::AngleAxisd(by, Vec::Unit(axis)));
+            c[0] = r.w(), c[1] = r.x(), c[2] = r.y(), c[3] = r.z();
+          } else {
+            c[0] = keep[0] + by;
+          }
+          forward(m, root, root_pos, coords, x);
+          gaps[side] = gap(m, s, x);
+        }
+        for (int i = 0; i < (ball ? 4 : 1); ++i) c[i] = keep[static_cast<std::size_t>(i)];
+        grad[k][static_cast<std::size_t>(axis)] = (gaps[0] - gaps[1]) / (2.0 * h);
+        norm += grad[k][static_cast<std::size_t>(axis)] * grad[k][static_cast<std::size_t>(axis)];
+      }
     }
     if (!(norm > 1e-12)) break;
     norm = std::sqrt(norm);
@@ -118,13 +165,7 @@ double drive_into(const Model& m, const Shape& s, const Quat& root, const Vec& r
     double tried = g;
     for (int halve = 0; halve < 8; ++halve) {
       trial = coords;
-      for (std::size_t k = 0; k < joints.size(); ++k) {
-        const engine::JointDof& d = m.spec.joint_dof[static_cast<std::size_t>(joints[k])];
-        double lo, hi;
-        usable_range(d, &lo, &hi);
-        double& c = trial[static_cast<std::size_t>(m.offset[static_cast<std::size_t>(joints[k])])];
-        c = std::clamp(c - step * grad[k] / norm, lo, hi);
-      }
+      for (std::size_t k = 0; k < joints.size(); ++k) step_joint(dof(k), at(trial, k), grad[k], norm, step);
       forward(m, root, root_pos, trial, x);
       tried = gap(m, s, x);
       if (tried < g) break;
@@ -202,6 +243,8 @@ RobotCorpus generate_robot_corpus(const engine::SkeletonSpec& spec, const RobotC
         if (w.axis.norm() < 1e-3) w.axis = Vec::UnitZ();
         w.axis.normalize();
         w.a1 = rng.uniform(0.1, 0.4);
+        // a ball with a range swings within 0.8 of its cone
+        if (engine::ball_has_cone(d)) w.a1 = std::min(w.a1, 0.8 * static_cast<double>(d.upper));
       }
     }
     SeededRandom root_rng(o.seed, kTrajectory, static_cast<std::uint64_t>(c), 0);
@@ -271,9 +314,18 @@ RobotCorpus generate_robot_corpus(const engine::SkeletonSpec& spec, const RobotC
         const double u = w.length > 1 ? static_cast<double>(g - w.start) / static_cast<double>(w.length - 1) : 0.5;
         const double b = smoothstep(u / 0.3) * smoothstep((1.0 - u) / 0.3);  // ramp in, hold, ramp out
         for (std::size_t j = 1; j < J; ++j) {
-          if (spec.joint_dof[j].type != engine::DofType::hinge) continue;
-          double& q = coords[static_cast<std::size_t>(m.offset[j])];
-          q = (1.0 - b) * q + b * targets[k][static_cast<std::size_t>(m.offset[j])];
+          const engine::DofType type = spec.joint_dof[j].type;
+          double* q = coords.data() + m.offset[j];
+          const double* target = targets[k].data() + m.offset[j];
+          if (type == engine::DofType::hinge) q[0] = (1.0 - b) * q[0] + b * target[0];
+          if (type == engine::DofType::ball) {
+            // along the arc between the two turns, which stays within a cone that holds both
+            const double side = q[0] * target[0] + q[1] * target[1] + q[2] * target[2] + q[3] * target[3] < 0.0 ? -1.0 : 1.0;
+            Quat r((1.0 - b) * q[0] + b * side * target[0], (1.0 - b) * q[1] + b * side * target[1],
+                   (1.0 - b) * q[2] + b * side * target[2], (1.0 - b) * q[3] + b * side * target[3]);
+            r.normalize();
+            q[0] = r.w(), q[1] = r.x(), q[2] = r.y(), q[3] = r.z();
+          }
         }
       }
       float* lr = f.local_rotation.data() + static_cast<std::size_t>(g) * J * 4;

@@ -196,7 +196,7 @@ struct BatchEngine::State {
     // the method's blend moved whole rotations: put a robot's joints back on their degrees of freedom
     if (m.joint_motion != nullptr)
       for (std::size_t g = 0; g < n; ++g)
-        if (moved[g] != 0) project_frame_to_joints(m.num_joints, m.joint_motion, m.hinge, rotations.data() + g * frame_floats);
+        if (moved[g] != 0) project_frame_to_joints(m.num_joints, m.joint_motion, m.joint_constants, rotations.data() + g * frame_floats);
     // re-check the moved frames in detection batches (not counted: repair's inner passes never are)
     const BatchState& s = detect.state();
     std::size_t f = 0;

@@ -51,7 +51,7 @@ BatchModelStore::BatchModelStore(int max_joints) : max_joints_(max_joints) {
   const auto spheres = static_cast<std::size_t>(max_sphere_pairs(max_joints));
   const auto capsules = static_cast<std::size_t>(max_capsule_pairs(max_joints));
   ints_.assign(2 * joints + 2 * spheres + 2 * capsules, 0);
-  floats_.assign((5 + kHingeFloats) * joints + spheres + capsules, 0.0f);
+  floats_.assign((5 + kJointFloats) * joints + spheres + capsules, 0.0f);
 }
 
 const BatchModel& BatchModelStore::bind(const Skeleton& skel, const Params& params, bool broadphase) {
@@ -81,14 +81,14 @@ const BatchModel& BatchModelStore::bind_inflated(const Skeleton& skel, const Par
   float* sphere_reach = bone_radius + joints;
   float* capsule_reach = sphere_reach + spheres;
   std::int32_t* motion = capsule_n + capsules;
-  float* hinge = capsule_reach + capsules;
+  float* constants = capsule_reach + capsules;
   const bool has_dofs = !skel.joint_dof.empty();
   for (std::size_t j = 0; has_dofs && j < joints; ++j) {
     motion[j] = joint_motion(skel.joint_dof[j]);
-    hinge_constants(skel.joint_dof[j], hinge + j * kHingeFloats);
+    joint_constants(skel.joint_dof[j], constants + j * kJointFloats);
   }
   model_.joint_motion = has_dofs ? motion : nullptr;
-  model_.hinge = has_dofs ? hinge : nullptr;
+  model_.joint_constants = has_dofs ? constants : nullptr;
 
   for (std::size_t j = 0; j < joints; ++j) {
     parent[j] = skel.joint_parent[j];

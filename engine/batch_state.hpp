@@ -45,9 +45,10 @@ struct BatchModel {
 
   // joint-space repair (engine/joint_dof.hpp): how each joint may move, or null when every joint is a
   // ball. A hinge's rotations are the great circle q = c F + s A of R^4 (F its frame, A = F * (0, axis)),
-  // its range an arc of it; a fixed (or slide) joint keeps its frame F.
-  const std::int32_t* joint_motion = nullptr;  // [J] JointMotion
-  const float* hinge = nullptr;                // [J][kHingeFloats] (engine/joint_dof.hpp, hinge_constants)
+  // its range an arc of it; a ball with a range turns at most that angle from its frame F (a cone); a
+  // fixed (or slide) joint keeps its frame F.
+  const std::int32_t* joint_motion = nullptr;     // [J] JointMotion
+  const float* joint_constants = nullptr;         // [J][kJointFloats] (engine/joint_dof.hpp, joint_constants)
 
   float lambda = 1.0f;                // weight of the capsule energy
   float step_size = 0.05f;            // eta

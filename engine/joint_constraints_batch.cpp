@@ -4,8 +4,10 @@
 //     (dE/dangle = (g . t) / 2: the axis dotted into the joint's torque), and
 //   - a pose is put back on the circle and into the range by (c, s) = (F . q, A . q), normalised, moved to
 //     the nearer bound of the range's arc when it lies outside.
-// Fixed and slide joints never move: zero gradient, and the frame F itself. No trigonometry: the range's
-// bounds are precomputed (hinge_constants), so every lane gets the same bits on every machine.
+// A ball joint with a range (a cone) keeps its free gradient and is projected into the cone: its turn from
+// F clipped to the cone's angle about the same axis. Fixed and slide joints never move: zero gradient, and
+// the frame F itself. No trigonometry: the bounds are precomputed (joint_constants), so every lane gets the
+// same bits on every machine.
 //
 // Vectorisation (GCC 12, -O3): both are lane loops of plain arithmetic and selects per joint; the joint's
 // kind is a branch outside the lane loop.
@@ -74,6 +76,31 @@ void hinge_project(float* __restrict q, const float* h, const std::int32_t* __re
   }
 }
 
+// cone: a ball joint within its range (engine/joint_dof.cpp's project_to_cone, the same float arithmetic)
+void cone_project(float* __restrict q, const float* h, const std::int32_t* __restrict mask, std::size_t n) {
+  const float f0 = h[kConeF], f1 = h[kConeF + 1], f2 = h[kConeF + 2], f3 = h[kConeF + 3];
+  const float ch = h[kConeCosHalf], sh = h[kConeSinHalf];
+  #pragma GCC ivdep
+  for (std::size_t l = 0; l < n; ++l) {
+    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
+    const float r0 = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
+    const float r1 = f0 * q1 - q0 * f1 - (f2 * q3 - f3 * q2);
+    const float r2 = f0 * q2 - q0 * f2 - (f3 * q1 - f1 * q3);
+    const float r3 = f0 * q3 - q0 * f3 - (f1 * q2 - f2 * q1);
+    const float sign = r0 < 0.0f ? -1.0f : 1.0f;
+    const float nv2 = r1 * r1 + r2 * r2 + r3 * r3;
+    const float norm = lane_sqrt(r0 * r0 + nv2);
+    // outside implies nv2 > 0 (a pose with no axis is its frame's, inside every cone)
+    const std::int32_t outside = (sign * r0 < ch * norm) ? mask[l] : 0;
+    const float scale = outside != 0 ? sh / lane_sqrt(nv2) : 0.0f;
+    const float p0 = sign * ch, p1 = r1 * scale, p2 = r2 * scale, p3 = r3 * scale;
+    q[l] = lane_select(outside, f0 * p0 - (f1 * p1 + f2 * p2 + f3 * p3), q0);
+    q[n + l] = lane_select(outside, f0 * p1 + p0 * f1 + (f2 * p3 - f3 * p2), q1);
+    q[2 * n + l] = lane_select(outside, f0 * p2 + p0 * f2 + (f3 * p1 - f1 * p3), q2);
+    q[3 * n + l] = lane_select(outside, f0 * p3 + p0 * f3 + (f1 * p2 - f2 * p1), q3);
+  }
+}
+
 void fixed_project(float* __restrict q, const float* h, const std::int32_t* __restrict mask, std::size_t n) {
   for (std::size_t k = 0; k < 4; ++k) {
     const float f = h[kHingeF + k];
@@ -90,7 +117,7 @@ void constrain_gradient(const BatchModel& model, BatchState& state) {
     float* g = state.gradient + static_cast<std::size_t>(j) * 4 * n;
     switch (model.joint_motion[j]) {
       case kMotionHinge:
-        hinge_gradient(g, state.local_q + static_cast<std::size_t>(j) * 4 * n, model.hinge + j * kHingeFloats, n);
+        hinge_gradient(g, state.local_q + static_cast<std::size_t>(j) * 4 * n, model.joint_constants + j * kJointFloats, n);
         break;
       case kMotionNone: std::memset(g, 0, 4 * n * sizeof(float)); break;
       default: break;
@@ -103,9 +130,10 @@ void project_joints(const BatchModel& model, BatchState& state, const std::int32
   const std::size_t n = static_cast<std::size_t>(state.lanes);
   for (int j = 1; j < model.num_joints; ++j) {
     float* q = state.local_q + static_cast<std::size_t>(j) * 4 * n;
-    const float* h = model.hinge + j * kHingeFloats;
+    const float* h = model.joint_constants + j * kJointFloats;
     switch (model.joint_motion[j]) {
       case kMotionHinge: hinge_project(q, h, mask, n); break;
+      case kMotionCone: cone_project(q, h, mask, n); break;
       case kMotionNone: fixed_project(q, h, mask, n); break;
       default: break;
     }

@@ -30,6 +30,29 @@ std::string label(const std::vector<std::string>& names, std::size_t j) {
 
 bool is_unit(double norm2) { return std::abs(norm2 - 1.0) <= 1e-4; }
 
+// A ball joint's pose put into its cone (engine/joint_constraints_batch.cpp's cone_project, one lane, the
+// same float arithmetic): r = F^-1 q; when r turns further than the cone allows, its angle is set to the
+// cone's and its axis kept, on q's side of the hemisphere; then q = F r. A pose inside is left as it is.
+void project_to_cone(const float* h, float* q) {
+  const float f0 = h[kConeF], f1 = h[kConeF + 1], f2 = h[kConeF + 2], f3 = h[kConeF + 3];
+  const float ch = h[kConeCosHalf], sh = h[kConeSinHalf];
+  const float q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
+  const float r0 = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
+  const float r1 = f0 * q1 - q0 * f1 - (f2 * q3 - f3 * q2);
+  const float r2 = f0 * q2 - q0 * f2 - (f3 * q1 - f1 * q3);
+  const float r3 = f0 * q3 - q0 * f3 - (f1 * q2 - f2 * q1);
+  const float sign = r0 < 0.0f ? -1.0f : 1.0f;
+  const float nv2 = r1 * r1 + r2 * r2 + r3 * r3;
+  const float norm = std::sqrt(r0 * r0 + nv2);
+  if (!(sign * r0 < ch * norm)) return;
+  const float scale = sh / std::sqrt(nv2);
+  const float p0 = sign * ch, p1 = r1 * scale, p2 = r2 * scale, p3 = r3 * scale;
+  q[0] = f0 * p0 - (f1 * p1 + f2 * p2 + f3 * p3);
+  q[1] = f0 * p1 + p0 * f1 + (f2 * p3 - f3 * p2);
+  q[2] = f0 * p2 + p0 * f2 + (f3 * p1 - f1 * p3);
+  q[3] = f0 * p3 + p0 * f3 + (f1 * p2 - f2 * p1);
+}
+
 }  // namespace
 
 const char* dof_type_name(DofType type) {
@@ -91,6 +114,9 @@ std::string validate_joint_dofs(const std::vector<JointDof>& dofs, const std::ve
     if (std::isnan(d.lower) || std::isnan(d.upper) || d.lower > d.upper)
       return label(joint_name, j) + ": range [" + std::to_string(d.lower) + ", " + std::to_string(d.upper) +
              "] is empty or not a number";
+    if (d.type == DofType::ball && d.limited() && !(d.lower == 0.0f && d.upper > 0.0f))
+      return label(joint_name, j) + ": a ball joint's range is [0, largest angle], got [" + std::to_string(d.lower) +
+             ", " + std::to_string(d.upper) + "]";
   }
   return {};
 }
@@ -141,9 +167,13 @@ void joint_coordinates(const JointDof& dof, const float* local, const double* hi
   }
 }
 
+bool ball_has_cone(const JointDof& dof) {
+  return dof.type == DofType::ball && dof.lower == 0.0f && dof.upper > 0.0f && double(dof.upper) < 3.14159265358979323846;
+}
+
 JointMotion joint_motion(const JointDof& dof) {
   switch (dof.type) {
-    case DofType::ball:
+    case DofType::ball: return ball_has_cone(dof) ? kMotionCone : kMotionFree;
     case DofType::free: return kMotionFree;
     case DofType::hinge: return kMotionHinge;
     case DofType::slide:
@@ -152,14 +182,19 @@ JointMotion joint_motion(const JointDof& dof) {
   return kMotionFree;
 }
 
-void hinge_constants(const JointDof& dof, float* out) {
-  for (int k = 0; k < kHingeFloats; ++k) out[k] = 0.0f;
+void joint_constants(const JointDof& dof, float* out) {
+  for (int k = 0; k < kJointFloats; ++k) out[k] = 0.0f;
   const Quat frame = widen(dof.frame);
   const std::array<double, 3> a = widen(dof.axis);
   const Quat along = multiply(frame, {0.0, a[0], a[1], a[2]});
   for (int k = 0; k < 4; ++k) {
     out[kHingeF + k] = dof.frame[static_cast<std::size_t>(k)];
     out[kHingeA + k] = static_cast<float>(along[static_cast<std::size_t>(k)]);
+  }
+  if (ball_has_cone(dof)) {
+    out[kConeCosHalf] = static_cast<float>(std::cos(0.5 * double(dof.upper)));
+    out[kConeSinHalf] = static_cast<float>(std::sin(0.5 * double(dof.upper)));
+    return;
   }
   const double turn = 2.0 * 3.14159265358979323846;
   const bool limited = std::isfinite(dof.lower) && std::isfinite(dof.upper) && double(dof.upper) - double(dof.lower) < turn;
@@ -177,12 +212,16 @@ void hinge_constants(const JointDof& dof, float* out) {
   out[kHingeLimited] = 1.0f;
 }
 
-void project_frame_to_joints(int joints, const std::int32_t* motion, const float* hinge, float* frame) {
+void project_frame_to_joints(int joints, const std::int32_t* motion, const float* constants, float* frame) {
   for (int j = 1; j < joints; ++j) {
-    const float* h = hinge + j * kHingeFloats;
+    const float* h = constants + j * kJointFloats;
     float* q = frame + 4 * j;
     if (motion[j] == kMotionNone) {
       for (int k = 0; k < 4; ++k) q[k] = h[kHingeF + k];
+      continue;
+    }
+    if (motion[j] == kMotionCone) {
+      project_to_cone(h, q);
       continue;
     }
     if (motion[j] != kMotionHinge) continue;

@@ -3,7 +3,8 @@
 // "Robots"). Joint j's local rotation (relative to its parent's frame) is
 //   local_j = frame_j * dof_j(coordinates),
 // frame_j a fixed rotation (a URDF joint's origin rpy, an MJCF body's orientation) and dof_j the joint's
-// own motion: a rotation about `axis` by the angle (hinge), a free quaternion (ball), none (fixed, slide).
+// own motion: a rotation about `axis` by the angle (hinge), a quaternion (ball, within a cone when it has a
+// range), none (fixed, slide).
 // The root (joint 0) is free: its rotation and translation are the frame's own and a repair never moves
 // them. A skeleton without joint_dof (BVH, SMPL, declash's own rigs) is a free root and ball joints.
 //
@@ -30,7 +31,8 @@ std::optional<DofType> parse_dof_type(std::string_view name);
 struct JointDof {
   DofType type = DofType::ball;
   std::array<float, 3> axis{0.0f, 0.0f, 1.0f};   // hinge, slide: unit axis in the joint's frame
-  float lower = -std::numeric_limits<float>::infinity();  // hinge: radians, slide: meters
+  // hinge: radians, slide: meters; ball: 0 and the cone's largest angle in radians (ball_has_cone)
+  float lower = -std::numeric_limits<float>::infinity();
   float upper = std::numeric_limits<float>::infinity();
   std::array<float, 4> frame{1.0f, 0.0f, 0.0f, 0.0f};     // fixed rotation (w, x, y, z), unit
 
@@ -60,23 +62,32 @@ std::array<double, 4> joint_local_rotation(const JointDof& dof, const double* co
 // joints keep *hint (0 without one).
 void joint_coordinates(const JointDof& dof, const float* local, const double* hint, double* coords);
 
-// How the repair kernels treat a joint: its quaternion moves freely (ball; the root, which no kernel
-// writes), along its hinge's circle, or not at all (fixed, slide).
-enum JointMotion : std::int32_t { kMotionFree = 0, kMotionHinge = 1, kMotionNone = 2 };
+// How the repair kernels treat a joint: its quaternion moves freely (a ball without a range; the root,
+// which no kernel writes), within a cone (a ball with a range: at most `upper` radians from its frame),
+// along its hinge's circle, or not at all (fixed, slide).
+enum JointMotion : std::int32_t { kMotionFree = 0, kMotionHinge = 1, kMotionNone = 2, kMotionCone = 3 };
 JointMotion joint_motion(const JointDof& dof);
 
-// The constants the kernels project a hinge with, as floats: F (w, x, y, z), A = F * (0, axis), the
-// range's centre half-angle (cos, sin), the cosine of its half-width in half-angles, the lower and
-// upper bounds' half-angles (cos, sin each), and 1 when the range is narrower than a full turn (else 0).
-inline constexpr int kHingeFloats = 16;
+// A ball joint's range is a cone: lower is 0 and upper the largest angle (radians) it may turn from its
+// frame, as MuJoCo's ball `range`. Below a half turn it limits the joint; at a half turn or more, or
+// unbounded, it does not.
+bool ball_has_cone(const JointDof& dof);
+
+// The constants the kernels project a joint with, as floats. For every joint its frame F (w, x, y, z).
+// A hinge: A = F * (0, axis), the range's centre half-angle (cos, sin), the cosine of its half-width in
+// half-angles, the lower and upper bounds' half-angles (cos, sin each), and 1 when the range is narrower
+// than a full turn (else 0). A cone: the cosine and sine of half its largest angle.
+inline constexpr int kJointFloats = 16;
 enum HingeField : int { kHingeF = 0, kHingeA = 4, kHingeCentre = 8, kHingeCosHalfWidth = 10, kHingeLower = 11,
                         kHingeUpper = 13, kHingeLimited = 15 };
-void hinge_constants(const JointDof& dof, float* out);
+enum ConeField : int { kConeF = 0, kConeCosHalf = 8, kConeSinHalf = 9 };
+void joint_constants(const JointDof& dof, float* out);
 
 // One frame's local rotations ([J][4] w, x, y, z) put on their joints' degrees of freedom, with the
 // same float arithmetic as the batch kernels' projection (engine/joint_constraints_batch.cpp): hinges on
-// their circles and within range, fixed joints at their frames. motion and hinge as in BatchModel.
-void project_frame_to_joints(int joints, const std::int32_t* motion, const float* hinge, float* frame);
+// their circles and within range, balls within their cones, fixed joints at their frames. motion and
+// constants as in BatchModel.
+void project_frame_to_joints(int joints, const std::int32_t* motion, const float* constants, float* frame);
 
 // Rewrites a frame's coordinates (as coordinate_offsets lays them out) from its local rotations ([J][4]
 // w, x, y, z), each taken nearest its old value: after a repair moved the frame.

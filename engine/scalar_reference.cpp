@@ -119,8 +119,8 @@ void constrain_to_joints(const Skeleton& skel, const Quat<T>* local_rotation, Ve
     const JointMotion motion = joint_motion(d);
     if (motion == kMotionNone) gradient[k].setZero();
     if (motion != kMotionHinge) continue;
-    float h[kHingeFloats];
-    hinge_constants(d, h);
+    float h[kJointFloats];
+    joint_constants(d, h);
     const Vec4<T> f = Vec4<float>(h[kHingeF], h[kHingeF + 1], h[kHingeF + 2], h[kHingeF + 3]).template cast<T>();
     const Vec4<T> a = Vec4<float>(h[kHingeA], h[kHingeA + 1], h[kHingeA + 2], h[kHingeA + 3]).template cast<T>();
     const Vec4<T> q = as_wxyz(local_rotation[k]);
@@ -131,19 +131,31 @@ void constrain_to_joints(const Skeleton& skel, const Quat<T>* local_rotation, Ve
   }
 }
 
-// Puts q back on its joint: a hinge's on its circle and within range, a fixed joint's at its frame (the
-// double-precision twin of the batch kernels' project_joints).
+// Puts q back on its joint: a hinge's on its circle and within range, a ball's within its cone, a fixed
+// joint's at its frame (the double-precision twin of the batch kernels' project_joints).
 void project_to_joints(const Skeleton& skel, Quat<double>* q) {
   for (int k = 1; k < skel.num_joints; ++k) {
     const JointDof& d = skel.joint_dof[static_cast<std::size_t>(k)];
     const JointMotion motion = joint_motion(d);
     if (motion == kMotionFree) continue;
-    float h[kHingeFloats];
-    hinge_constants(d, h);
+    float h[kJointFloats];
+    joint_constants(d, h);
     const Vec4<double> f = Vec4<float>(h[kHingeF], h[kHingeF + 1], h[kHingeF + 2], h[kHingeF + 3]).cast<double>();
     const Vec4<double> a = Vec4<float>(h[kHingeA], h[kHingeA + 1], h[kHingeA + 2], h[kHingeA + 3]).cast<double>();
     if (motion == kMotionNone) {
       q[k] = Quat<double>(f[0], f[1], f[2], f[3]);
+      continue;
+    }
+    if (motion == kMotionCone) {
+      // r = F^-1 q turned no further than the cone's angle, about its own axis, on q's side
+      const Quat<double> frame(f[0], f[1], f[2], f[3]);
+      const Quat<double> r = frame.conjugate() * q[k];
+      const double sign = r.w() < 0.0 ? -1.0 : 1.0;
+      const double axis = r.vec().norm();
+      if (sign * r.w() < double(h[kConeCosHalf]) * std::sqrt(r.w() * r.w() + axis * axis)) {
+        const Eigen::Vector3d v = r.vec() * (double(h[kConeSinHalf]) / axis);
+        q[k] = frame * Quat<double>(sign * double(h[kConeCosHalf]), v.x(), v.y(), v.z());
+      }
       continue;
     }
     const Vec4<double> v = as_wxyz(q[k]);

@@ -61,7 +61,9 @@ fi
 
 # 2. the cross build. PRE_TEST: gtest discovery runs under qemu when ctest runs, not at every link.
 phase "cross build"
-cmake --preset release -B "$cross" --toolchain cmake/aarch64-linux-gnu.cmake \
+# -g0: no debug information (nothing here reads it, and it slows the cold compile and link); the release
+# preset's -O3 otherwise, so the code under test is the one shipped
+cmake --preset release -B "$cross" --toolchain cmake/aarch64-linux-gnu.cmake "-DDECLASH_OPT_FLAGS=-O3 -g0" \
   -DDECLASH_BUILD_PERF=OFF -DDECLASH_BUILD_PYTHON=OFF -DDECLASH_BUILD_TESTS=ON -DHDF5_ROOT="$hdf5_root" \
   -DCMAKE_GTEST_DISCOVER_TESTS_DISCOVERY_MODE=PRE_TEST >/dev/null
 cmake --build "$cross" -j "$jobs" --target declash engine_tests cli_tests portability_tests

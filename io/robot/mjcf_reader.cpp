@@ -352,7 +352,7 @@ class MjcfReader {
       RobotBody n;
       n.joint_name = jname;
       n.body_name = name;
-      n.dof = dof(j, cls, type, jname);
+      n.dof = dof(j, cls, type);
       if (first && node >= 0) {
         n.parent = node;
         n.parent_from_body = Pose{node_from_body.apply(anchor), node_from_body.rot};
@@ -371,7 +371,7 @@ class MjcfReader {
     for (const pugi::xml_node& c : children) body(c, last, last_from_body, mj_index, childclass, depth + 1);
   }
 
-  engine::JointDof dof(const pugi::xml_node& j, const std::string& cls, const std::string& type, const std::string& jname) {
+  engine::JointDof dof(const pugi::xml_node& j, const std::string& cls, const std::string& type) {
     engine::JointDof d;
     d.type = type == "hinge" ? engine::DofType::hinge : type == "slide" ? engine::DofType::slide : engine::DofType::ball;
     if (type != "ball") {
@@ -396,7 +396,10 @@ class MjcfReader {
     const std::vector<double> r = numbers(range, "range", 2, 2);
     if (r[0] > r[1]) src(range.node).fail(range.node, "range: lower " + std::to_string(r[0]) + " is above upper " + std::to_string(r[1]));
     if (type == "ball") {
-      model_.notes.push_back("ball joint \"" + jname + "\": its range (a cone) is not enforced");
+      // MuJoCo limits a ball's angle of rotation whatever its axis: only range's second value counts
+      if (!(r[1] > 0.0)) src(range.node).fail(range.node, "range: a ball joint's largest angle must be positive");
+      d.lower = 0.0f;
+      d.upper = static_cast<float>(r[1] * angle_scale_);
       return d;
     }
     const double scale_by = type == "hinge" ? angle_scale_ : 1.0;

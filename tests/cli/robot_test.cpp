@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -232,6 +234,94 @@ TEST(RobotMotion, GeneratedCorpusIsCheckedAndRepaired) {
   EXPECT_GT(colliding, 20.0) << read_text(dir.file("c.json"));
   const ProcessResult repair = run_declash_binary({"repair", dir.file("g.h5"), "-o", dir.file("r.h5")});
   EXPECT_EQ(repair.exit_code, 0) << repair.describe();
+}
+
+// Two arms on ball shoulders with 60-degree cones, nothing else that moves: the generator drives the balls
+// themselves into collision, and every ball stays within its cone in the generated file and after either
+// method's repair (its coordinates and its rotation both).
+const char* const kBallArms = R"(<mujoco model="ball_arms">
+  <worldbody>
+    <body name="torso" pos="0 0 1">
+      <freejoint name="root"/>
+      <geom name="torso_g" type="capsule" fromto="0 0 -0.3 0 0 0.3" size="0.08"/>
+      <body name="l_arm" pos="0 0.15 0.25">
+        <joint name="l_shoulder" type="ball" range="0 60"/>
+        <geom name="l_arm_g" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.04"/>
+      </body>
+      <body name="r_arm" pos="0 -0.15 0.25">
+        <joint name="r_shoulder" type="ball" range="0 60"/>
+        <geom name="r_arm_g" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.04"/>
+      </body>
+    </body>
+  </worldbody>
+  <contact><pair geom1="l_arm_g" geom2="r_arm_g"/></contact>
+</mujoco>
+)";
+
+// the largest turn of any ball joint from its frame, in a file's coordinates and in its rotations
+void largest_ball_turns(const std::string& file, double* in_coordinates, double* in_rotations) {
+  io::Hdf5Reader reader(file);
+  const engine::MotionHeader& h = reader.header();
+  engine::FrameBlock fr;
+  reader.read(0, h.num_frames, fr);
+  int p = 0;
+  const std::vector<int> offset = engine::coordinate_offsets(h.skeleton.joint_dof, &p);
+  const std::size_t J = h.skeleton.joint_dof.size();
+  *in_coordinates = *in_rotations = 0.0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(h.num_frames); ++f)
+    for (std::size_t j = 1; j < J; ++j) {
+      const engine::JointDof& d = h.skeleton.joint_dof[j];
+      if (d.type != engine::DofType::ball) continue;
+      const double* c = fr.joint_position.data() + f * static_cast<std::size_t>(p) + static_cast<std::size_t>(offset[j]);
+      *in_coordinates = std::max(*in_coordinates, 2.0 * std::atan2(std::sqrt(c[1] * c[1] + c[2] * c[2] + c[3] * c[3]), std::abs(c[0])));
+      // F^-1 q of the stored rotation
+      const float* q = fr.local_rotation.data() + (f * J + j) * 4;
+      const std::array<float, 4>& F = d.frame;
+      double w = 0.0, n2 = 0.0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        w += static_cast<double>(F[k]) * static_cast<double>(q[k]);
+        n2 += static_cast<double>(q[k]) * static_cast<double>(q[k]);
+      }
+      const double n = std::sqrt(n2);
+      *in_rotations = std::max(*in_rotations, 2.0 * std::acos(std::min(1.0, std::abs(w) / n)));
+    }
+}
+
+TEST(RobotMotion, BallJointsAreDrivenIntoCollisionAndStayInTheirCones) {
+  TempDir dir;
+  const std::string mjcf = write_text(dir.file("arms.xml"), kBallArms);
+  const double cone = 60.0 * 3.14159265358979323846 / 180.0;
+  double colliding[2] = {0.0, 0.0};
+  for (const int driven : {0, 1}) {
+    const std::string out = dir.file(driven ? "g.h5" : "calm.h5");
+    const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "model", "--model", mjcf, "-o", out, "--frames", "1200",
+                                                  "--clips", "2", "--colliding", driven ? "0.4" : "0", "--seed", "5", "-q"});
+    REQUIRE_READERS(gen);
+    ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+    double coords = 0.0, rotations = 0.0;
+    largest_ball_turns(out, &coords, &rotations);
+    EXPECT_LE(coords, cone + 1e-6);
+    EXPECT_LE(rotations, cone + 1e-3);
+    const std::string json = dir.file("c" + std::to_string(driven) + ".json");
+    ASSERT_EQ(run_declash_binary({"check", out, "--json", json, "-q"}).exit_code, 0);
+    colliding[driven] = json_field(read_text(json), "colliding_frames_before");
+  }
+  // the windows drove the balls: many more colliding frames than the calm swing alone has
+  EXPECT_GT(colliding[1], colliding[0] + 100.0) << colliding[0] << " / " << colliding[1];
+  for (const std::string method : {"seed", "separate"}) {
+    SCOPED_TRACE(method);
+    const std::string out = dir.file("r_" + method + ".h5");
+    const std::string json = dir.file("r_" + method + ".json");
+    const ProcessResult r = run_declash_binary({"repair", dir.file("g.h5"), "-o", out, "--method", method, "--json", json, "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    double coords = 0.0, rotations = 0.0;
+    largest_ball_turns(out, &coords, &rotations);
+    EXPECT_LE(coords, cone + 1e-5);
+    EXPECT_LE(rotations, cone + 1e-3);
+    if (method == "separate") {
+      EXPECT_LT(json_field(read_text(json), "colliding_frames_after"), 0.05 * colliding[1]);
+    }
+  }
 }
 
 // A robot repaired in parts (--part K/3, both methods) merges to the one-machine file byte for byte: the

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -186,6 +187,170 @@ TEST(JointSpace, SeedRepairKeepsHingesOnTheirAxesWithinRange) { expect_repair_st
 
 TEST(JointSpace, SeparateRepairKeepsHingesOnTheirAxesWithinRange) {
   expect_repair_stays_in_joint_space(Method::separate);
+}
+
+// ---- ball joints with a range: a cone of largest angle `upper` about the joint's frame ----------------
+
+// the angle a ball joint's local rotation q turns from its frame (double)
+double cone_angle(const JointDof& d, const float* q) {
+  const Quat<double> frame(d.frame[0], d.frame[1], d.frame[2], d.frame[3]);
+  const Quat<double> r = frame.conjugate() * Quat<double>(q[0], q[1], q[2], q[3]).normalized();
+  return 2.0 * std::atan2(r.vec().norm(), std::abs(r.w()));
+}
+
+// The hinge robot with its shoulder and hip roll joints made ball joints with a cone of `cone` radians.
+SkeletonSpec cone_robot(std::mt19937& rng, float limit, float cone) {
+  SkeletonSpec spec = hinge_robot(rng, limit);
+  for (std::size_t j = 1; j < spec.joint_dof.size(); ++j) {
+    if (spec.joint_name[j].find("_roll") == std::string::npos) continue;
+    spec.joint_dof[j].type = DofType::ball;
+    spec.joint_dof[j].lower = 0.0f;
+    spec.joint_dof[j].upper = cone;
+  }
+  return spec;
+}
+
+// a colliding pose of the cone robot: hinges within +-limit, balls turned between 0.7 and 1 of the cone
+std::vector<Quat<float>> colliding_cone_pose(const SkeletonSpec& spec, const Skeleton& skel, std::mt19937& rng, float limit) {
+  std::uniform_real_distribution<double> angle(-double(limit), double(limit)), share(0.7, 1.0);
+  for (;;) {
+    std::vector<Quat<double>> pose(spec.joint_parent.size(), Quat<double>::Identity());
+    for (std::size_t j = 1; j < pose.size(); ++j) {
+      const JointDof& d = spec.joint_dof[j];
+      if (d.type == DofType::ball) {
+        const Quat<double> turn = fixtures::random_rotation_by<double>(rng, share(rng) * double(d.upper));
+        pose[j] = Quat<double>(d.frame[0], d.frame[1], d.frame[2], d.frame[3]) * turn;
+      } else {
+        const double a = angle(rng);
+        const std::array<double, 4> q = joint_local_rotation(d, &a);
+        pose[j] = Quat<double>(q[0], q[1], q[2], q[3]);
+      }
+    }
+    if (fixtures::pose_energy(skel, Params{}, pose).total > 0.0) return to_float(pose);
+  }
+}
+
+TEST(JointSpace, ConeProjectionClipsTheAngleAndKeepsTheAxis) {
+  std::mt19937 rng(51);
+  int clipped = 0, kept = 0;
+  for (int k = 0; k < 2000; ++k) {
+    JointDof d;
+    d.type = DofType::ball;
+    d.lower = 0.0f;
+    d.upper = std::uniform_real_distribution<float>(0.05f, 3.0f)(rng);
+    const auto f = fixtures::random_unit_quat<double>(rng);
+    d.frame = {float(f.w()), float(f.x()), float(f.y()), float(f.z())};
+    const std::int32_t motion[2] = {kMotionFree, joint_motion(d)};
+    ASSERT_EQ(motion[1], kMotionCone);
+    float constants[2 * kJointFloats] = {};
+    joint_constants(d, constants + kJointFloats);
+    const auto q = (f * fixtures::random_unit_quat<double>(rng)).cast<float>();
+    float frame[8] = {1, 0, 0, 0, q.w(), q.x(), q.y(), q.z()};
+    const float before[4] = {frame[4], frame[5], frame[6], frame[7]};
+    project_frame_to_joints(2, motion, constants, frame);
+    const double was = cone_angle(d, before), now = cone_angle(d, frame + 4);
+    if (was <= double(d.upper) - 1e-4) {
+      EXPECT_EQ(std::memcmp(before, frame + 4, sizeof before), 0) << "k " << k << ": a pose inside the cone moved";
+      ++kept;
+      continue;
+    }
+    if (was < double(d.upper) + 1e-4) continue;  // on the edge to rounding: either is right
+    ++clipped;
+    EXPECT_NEAR(now, double(d.upper), 2e-5) << "k " << k;
+    // the same axis of turn, on the same side of the hemisphere
+    const Quat<double> fr(d.frame[0], d.frame[1], d.frame[2], d.frame[3]);
+    const Quat<double> r0 = fr.conjugate() * Quat<double>(before[0], before[1], before[2], before[3]);
+    const Quat<double> r1 = fr.conjugate() * Quat<double>(frame[4], frame[5], frame[6], frame[7]);
+    EXPECT_GT(r0.vec().normalized().dot(r1.vec().normalized()), 1.0 - 1e-5) << "k " << k;
+    EXPECT_GE(r0.w() * r1.w(), 0.0) << "k " << k;
+    EXPECT_NEAR(Quat<double>(frame[4], frame[5], frame[6], frame[7]).norm(), 1.0, 1e-6);
+  }
+  EXPECT_GT(clipped, 500);
+  EXPECT_GT(kept, 300);
+}
+
+// Repairs of colliding poses whose balls start near their cones' edges: with the cones every written ball
+// stays within its cone; with the same balls unlimited, the same repairs turn some of them past it (so the
+// cones were binding, and the first half is not true by accident).
+void expect_repair_keeps_balls_in_cones(Method method) {
+  std::mt19937 rng(61 + static_cast<unsigned>(method));
+  const float limit = 1.2f, cone = 0.3f;
+  const SkeletonSpec spec = cone_robot(rng, limit, cone);
+  Params params;
+  params.method = method;
+  const Skeleton skel = build_skeleton(spec, params);
+  const int frames = 48;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) poses.push_back(colliding_cone_pose(spec, skel, rng, limit));
+  const std::vector<float> input = fixtures::to_wxyz(poses);
+  SkeletonSpec unlimited = spec;
+  for (JointDof& d : unlimited.joint_dof)
+    if (d.type == DofType::ball) d.lower = -std::numeric_limits<float>::infinity(), d.upper = std::numeric_limits<float>::infinity();
+  double largest_limited = 0.0, largest_unlimited = 0.0;
+  int repaired = 0;
+  const SkeletonSpec* const specs[] = {&spec, &unlimited};
+  for (const SkeletonSpec* s : specs) {
+    double& largest = s == &spec ? largest_limited : largest_unlimited;
+    const Skeleton k = build_skeleton(*s, params);
+    std::vector<float> output = input;
+    std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
+    BatchEngine engine(params, k.num_joints, 32);
+    std::vector<std::int64_t> before(static_cast<std::size_t>(k.num_pairs()), 0), after(before);
+    engine.repair(k, output, stats, before, after);
+    const std::size_t joints = spec.joint_parent.size();
+    for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+      if (s == &spec) repaired += stats[f].status == FrameStatus::repaired ? 1 : 0;
+      for (std::size_t j = 1; j < joints; ++j) {
+        if (spec.joint_dof[j].type != DofType::ball) continue;
+        const double a = cone_angle(spec.joint_dof[j], &output[(f * joints + j) * 4]);
+        largest = std::max(largest, a);
+        if (s == &spec) {
+          EXPECT_LE(a, double(cone) + 1e-5) << method_name(method) << " joint " << j << " frame " << f;
+        }
+      }
+    }
+  }
+  EXPECT_GT(largest_unlimited, double(cone) + 1e-3) << method_name(method) << ": the cones never bound";
+  EXPECT_GT(largest_limited, double(cone) - 1e-3) << method_name(method) << ": no ball reached its cone's edge";
+  if (method == Method::separate) {
+    EXPECT_GT(repaired, frames / 2);
+  }
+}
+
+TEST(JointSpace, SeedRepairKeepsBallJointsWithinTheirCones) { expect_repair_keeps_balls_in_cones(Method::seed); }
+TEST(JointSpace, SeparateRepairKeepsBallJointsWithinTheirCones) { expect_repair_keeps_balls_in_cones(Method::separate); }
+
+// the batched seed repair against the scalar reference's on the cone robot (its double projection)
+TEST(JointSpace, BatchedSeedRepairWithConesMatchesTheScalarReference) {
+  std::mt19937 rng(71);
+  const float limit = 1.5f;
+  const SkeletonSpec spec = cone_robot(rng, limit, 0.3f);
+  Params params;
+  params.steps = 6;
+  params.step_size = 20.0f;
+  const Skeleton skel = build_skeleton(spec, params);
+  const int frames = 32;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) poses.push_back(colliding_cone_pose(spec, skel, rng, limit));
+  std::vector<float> output = fixtures::to_wxyz(poses);
+  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
+  BatchEngine engine(params, skel.num_joints, 32);
+  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
+  engine.repair(skel, output, stats, before, after);
+  double largest_move = 0.0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    std::vector<Quat<float>> reference = poses[f];
+    scalar::repair_seed(skel, params, reference.data());
+    const auto batched = fixtures::from_wxyz(output, skel.num_joints, f);
+    for (std::size_t j = 1; j < reference.size(); ++j) {
+      if (spec.joint_dof[j].type != DofType::ball) continue;
+      largest_move = std::max(largest_move, (poses[f][j].coeffs() - batched[j].coeffs()).cast<double>().norm());
+      const double sign = reference[j].coeffs().dot(batched[j].coeffs()) < 0.0f ? -1.0 : 1.0;
+      EXPECT_LE((sign * reference[j].coeffs().cast<double>() - batched[j].coeffs().cast<double>()).norm(), 1e-3)
+          << "frame " << f << " joint " << j;
+    }
+  }
+  EXPECT_GT(largest_move, 1e-2);  // the balls moved
 }
 
 }  // namespace

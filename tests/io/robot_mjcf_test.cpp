@@ -106,6 +106,27 @@ TEST(RobotMjcf, LegLayoutDefaultsAndDegrees) {
   EXPECT_TRUE(std::any_of(m.notes.begin(), m.notes.end(), [](const std::string& n) { return n.find("mesh") != std::string::npos; }));
 }
 
+// a ball joint's range is a cone: MuJoCo uses its second value, the largest angle, in the compiler's unit
+TEST(RobotMjcf, BallJointRangeIsItsConeInRadians) {
+  auto with_knee = [](const std::string& joint) {
+    const std::string knee = "<joint name=\"knee\" range=\"0 150\"/>";
+    std::string text = leg("");
+    text.replace(text.find(knee), knee.size(), joint);
+    return read_mjcf_text(text, "leg.xml");
+  };
+  const RobotModel m = with_knee("<joint name=\"knee\" type=\"ball\" range=\"0 40\"/>");
+  const engine::JointDof& knee = m.skeleton.joint_dof[2];
+  ASSERT_EQ(knee.type, engine::DofType::ball);
+  EXPECT_EQ(knee.lower, 0.0f);
+  EXPECT_NEAR(knee.upper, 40 * kDeg, 1e-6);
+  EXPECT_TRUE(engine::ball_has_cone(knee));
+  EXPECT_EQ(engine::joint_motion(knee), engine::kMotionCone);
+  EXPECT_FALSE(std::any_of(m.notes.begin(), m.notes.end(), [](const std::string& n) { return n.find("cone") != std::string::npos; }));
+  // without a range it turns freely
+  const RobotModel free_ball = with_knee("<joint name=\"knee\" type=\"ball\" limited=\"false\"/>");
+  EXPECT_EQ(engine::joint_motion(free_ball.skeleton.joint_dof[2]), engine::kMotionFree);
+}
+
 TEST(RobotMjcf, LegForwardKinematicsMatchesHandComputedTransforms) {
   const RobotModel m = read_mjcf_text(leg(""), "leg.xml");
   for (const auto& [hip, knee] : std::vector<std::pair<double, double>>{{0, 0}, {0.5, 1.2}, {-1.3, 2.4}}) {
@@ -243,6 +264,8 @@ TEST(RobotMjcf, BadInputNamesFileLineAndElement) {
   EXPECT_NE(e.find("needs 3 size values"), std::string::npos) << e;
   e = error_of(R"(<geom name="g" type="cone" size="0.1"/>)");
   EXPECT_NE(e.find("unknown geom type \"cone\""), std::string::npos) << e;
+  e = error_of(R"(<body name="b"><joint name="j" type="ball" range="0 0"/></body>)");
+  EXPECT_NE(e.find("a ball joint's largest angle must be positive"), std::string::npos) << e;
   e = error_of(R"(<body name="b"><joint name="j" range="1 0"/></body>)");
   EXPECT_NE(e.find("above upper"), std::string::npos) << e;
   e = error_of(R"(<geom name="g" size="0.1"/>)", R"(<contact><pair geom1="g" geom2="h"/></contact>)");
