@@ -81,11 +81,25 @@ if ! timeout 60 qemu-aarch64 "$cross/qemu_fork_probe"; then
 fi
 
 # 4. tests under qemu, each executable in two shards at once (2 cores). The exclusions (a gtest negative
-# filter, ':'-separated) are for the time budget, never for a result, each with its reason:
+# filter, ':'-separated) are for the time budget (.ci/run within 60 minutes), never for a result, each with
+# its reason. Every one still runs natively in the release and ASan builds.
 #   Cli.OutputIdenticalAcrossThreadsAndBatchSizes: 18 emulated repairs (3 thread counts x 3 batch sizes x
-#     2 shard sizes); the same bytes for any split is a property of the same code, run natively by every
-#     build, and this script compares the aarch64 output with the x86-64 one below.
-declare -A exclude_for=([engine]="" [cli]="Cli.OutputIdenticalAcrossThreadsAndBatchSizes" [portability]="")
+#     2 shard sizes); the same bytes for any split is a property of the same code, and this script
+#     compares the aarch64 output with the x86-64 one below.
+#   Parts.*, Mpi.*: splitting runs into parts and merging them (a third of the native CLI tests' time):
+#     which frames a part takes and how parts are joined is integer bookkeeping and file copying, with no
+#     arithmetic that differs by architecture.
+#   OutputSafety.*, Messages.*: which outputs are refused or kept, and the text of error messages: the same
+#     code's decisions on every architecture.
+#   RepairSeparate.IdenticalBytesForAnyBatchSizeAndIsa: one corpus repaired at four batch sizes per ISA;
+#     aarch64 has one ISA, and batch-size independence (each lane's arithmetic its own) is the same code.
+#   Generator.DepthRangeBoundsTheDeepestPenetrationOfEveryCollidingFrame: two 6,000-frame corpora generated
+#     and checked in double precision; the generator's output here is compared byte for byte with x86-64's
+#     below.
+declare -A exclude_for=(
+  [engine]="RepairSeparate.IdenticalBytesForAnyBatchSizeAndIsa:Generator.DepthRangeBoundsTheDeepestPenetrationOfEveryCollidingFrame"
+  [cli]="Cli.OutputIdenticalAcrossThreadsAndBatchSizes:Parts.*:Mpi.*:OutputSafety.*:Messages.*"
+  [portability]="")
 run_sharded() {
   local exe=$1 exclude=$2 status=0 pids=()
   for shard in 0 1; do
