@@ -150,18 +150,15 @@ void expect_repair_stays_in_joint_space(Method method) {
   EXPECT_GT(lowered, frames / 2) << method_name(method);
 }
 
-// the batched seed repair against the scalar reference's (double) on the hinge robot, a few steps in
-TEST(JointSpace, BatchedSeedRepairMatchesTheScalarReference) {
-  std::mt19937 rng(41);
-  const float limit = 1.5f;
-  const SkeletonSpec spec = hinge_robot(rng, limit);
+// The batched seed repair of `poses` against the scalar reference's (double), a few large steps in, joint by
+// joint (only the ball joints when balls_only); returns the largest move of a compared joint.
+double expect_batched_seed_matches_scalar(const SkeletonSpec& spec, const std::vector<std::vector<Quat<float>>>& poses,
+                                          bool balls_only) {
   Params params;
   params.steps = 6;
   params.step_size = 20.0f;  // the robot's energies are small: a step that moves the joints visibly
   const Skeleton skel = build_skeleton(spec, params);
-  const int frames = 32;
-  std::vector<std::vector<Quat<float>>> poses;
-  for (int f = 0; f < frames; ++f) poses.push_back(to_float(pose_of(spec, colliding_angles(spec, skel, rng, limit))));
+  const int frames = static_cast<int>(poses.size());
   std::vector<float> output = fixtures::to_wxyz(poses);
   std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
   BatchEngine engine(params, skel.num_joints, 32);
@@ -173,14 +170,25 @@ TEST(JointSpace, BatchedSeedRepairMatchesTheScalarReference) {
     scalar::repair_seed(skel, params, reference.data());
     const auto batched = fixtures::from_wxyz(output, skel.num_joints, f);
     for (std::size_t j = 1; j < reference.size(); ++j) {
-      const double moved = (poses[f][j].coeffs() - batched[j].coeffs()).cast<double>().norm();
-      largest_move = std::max(largest_move, moved);
+      if (balls_only && spec.joint_dof[j].type != DofType::ball) continue;
+      largest_move = std::max(largest_move, (poses[f][j].coeffs() - batched[j].coeffs()).cast<double>().norm());
       const double sign = reference[j].coeffs().dot(batched[j].coeffs()) < 0.0f ? -1.0 : 1.0;
       EXPECT_LE((sign * reference[j].coeffs().cast<double>() - batched[j].coeffs().cast<double>()).norm(), 1e-3)
           << "frame " << f << " joint " << j;
     }
   }
-  EXPECT_GT(largest_move, 1e-2);  // the comparison saw real steps
+  return largest_move;
+}
+
+// on the hinge robot
+TEST(JointSpace, BatchedSeedRepairMatchesTheScalarReference) {
+  std::mt19937 rng(41);
+  const float limit = 1.5f;
+  const SkeletonSpec spec = hinge_robot(rng, limit);
+  const Skeleton skel = build_skeleton(spec, Params{});
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < 32; ++f) poses.push_back(to_float(pose_of(spec, colliding_angles(spec, skel, rng, limit))));
+  EXPECT_GT(expect_batched_seed_matches_scalar(spec, poses, false), 1e-2);  // the comparison saw real steps
 }
 
 TEST(JointSpace, SeedRepairKeepsHingesOnTheirAxesWithinRange) { expect_repair_stays_in_joint_space(Method::seed); }
@@ -320,37 +328,15 @@ void expect_repair_keeps_balls_in_cones(Method method) {
 TEST(JointSpace, SeedRepairKeepsBallJointsWithinTheirCones) { expect_repair_keeps_balls_in_cones(Method::seed); }
 TEST(JointSpace, SeparateRepairKeepsBallJointsWithinTheirCones) { expect_repair_keeps_balls_in_cones(Method::separate); }
 
-// the batched seed repair against the scalar reference's on the cone robot (its double projection)
+// on the cone robot (the double projection of the scalar reference against the kernels')
 TEST(JointSpace, BatchedSeedRepairWithConesMatchesTheScalarReference) {
   std::mt19937 rng(71);
   const float limit = 1.5f;
   const SkeletonSpec spec = cone_robot(rng, limit, 0.3f);
-  Params params;
-  params.steps = 6;
-  params.step_size = 20.0f;
-  const Skeleton skel = build_skeleton(spec, params);
-  const int frames = 32;
+  const Skeleton skel = build_skeleton(spec, Params{});
   std::vector<std::vector<Quat<float>>> poses;
-  for (int f = 0; f < frames; ++f) poses.push_back(colliding_cone_pose(spec, skel, rng, limit));
-  std::vector<float> output = fixtures::to_wxyz(poses);
-  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
-  BatchEngine engine(params, skel.num_joints, 32);
-  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
-  engine.repair(skel, output, stats, before, after);
-  double largest_move = 0.0;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
-    std::vector<Quat<float>> reference = poses[f];
-    scalar::repair_seed(skel, params, reference.data());
-    const auto batched = fixtures::from_wxyz(output, skel.num_joints, f);
-    for (std::size_t j = 1; j < reference.size(); ++j) {
-      if (spec.joint_dof[j].type != DofType::ball) continue;
-      largest_move = std::max(largest_move, (poses[f][j].coeffs() - batched[j].coeffs()).cast<double>().norm());
-      const double sign = reference[j].coeffs().dot(batched[j].coeffs()) < 0.0f ? -1.0 : 1.0;
-      EXPECT_LE((sign * reference[j].coeffs().cast<double>() - batched[j].coeffs().cast<double>()).norm(), 1e-3)
-          << "frame " << f << " joint " << j;
-    }
-  }
-  EXPECT_GT(largest_move, 1e-2);  // the balls moved
+  for (int f = 0; f < 32; ++f) poses.push_back(colliding_cone_pose(spec, skel, rng, limit));
+  EXPECT_GT(expect_batched_seed_matches_scalar(spec, poses, true), 1e-2);  // the balls moved
 }
 
 }  // namespace
