@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -57,6 +58,27 @@ struct SmplExportFlags {
   bool quiet = false;
   std::string log_level = "info";
   bool force = false;
+};
+
+// the clips' buffers, recycled from the writing stage back to the parsing one: after the first few files
+// a clip is read into memory that is already allocated and faulted in (at most one per file in flight)
+class ClipBufferPool {
+ public:
+  io::SmplClipData take() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return {};
+    io::SmplClipData data = std::move(free_.back());
+    free_.pop_back();
+    return data;
+  }
+  void give(io::SmplClipData data) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(data));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<io::SmplClipData> free_;
 };
 
 // one parsed file in flight between the parallel and the writing stage
@@ -104,6 +126,7 @@ bool write_smpl_dataset(const SmplImportFlags& o, const std::vector<io::SmplSour
   std::int64_t done = 0;
   bool failed = false;
   engine::FrameBlock block;
+  ClipBufferPool pool;
   arena.execute([&] {
     tbb::parallel_pipeline(
         static_cast<std::size_t>(2 * threads + 2),
@@ -123,7 +146,8 @@ bool write_smpl_dataset(const SmplImportFlags& o, const std::vector<io::SmplSour
                   const std::size_t i = good[p->index];
                   try {
                     const io::NpzReader npz = io::NpzReader::open_file(sources[i].file.string());
-                    p->data = io::read_smpl_file(npz, infos[i], options);
+                    p->data = pool.take();
+                    io::read_smpl_file(npz, infos[i], options, p->data);
                   } catch (const io::Error& e) {
                     p->error = e;
                   }
@@ -150,6 +174,9 @@ bool write_smpl_dataset(const SmplImportFlags& o, const std::vector<io::SmplSour
                 io::write_npz_source(writer->file_id(), clip.name, io::smpl_layout_name(infos[i].layout),
                                      sources[i].file.string(), p->data.arrays, o.output);
               }
+              p->data.local_rotation = std::move(block.local_rotation);
+              p->data.root_translation = std::move(block.root_translation);
+              pool.give(std::move(p->data));
               done += clip.length;
               progress.update(done, header.num_frames);
             }));

@@ -1,8 +1,12 @@
 #pragma once
-// Reading NumPy .npz archives (np.savez: stored members, np.savez_compressed: deflated; zip64 included)
-// through libzip, a maintained zip library: it checks the central directory against each local header
-// (ZIP_CHECKCONS) and every member's CRC-32, and inflates with zlib. Each member "<key>.npy" is one
-// array; its .npy header is parsed by io/npy_header. Nothing is unpickled.
+// Reading NumPy .npz archives (np.savez: stored members, np.savez_compressed: deflated; zip64 included).
+// libzip, a maintained zip library, opens and lists the archive and checks the central directory against
+// each local header (ZIP_CHECKCONS). A whole member is then read without libzip's stream when its place
+// is known (io/zip_directory, every field agreeing with libzip's listing): stored bytes with one pread
+// into the caller's buffer, deflated ones inflated in one libdeflate call; the CRC-32 (libdeflate's) is
+// checked either way. Other members, and the headers of deflated ones, go through libzip (which checks
+// the CRC and inflates with zlib). Each member "<key>.npy" is one array; its .npy header is parsed by
+// io/npy_header. Nothing is unpickled.
 
 #include <cstdint>
 #include <memory>
@@ -45,6 +49,10 @@ class NpzReader {
   NpyHeader header(int member) const;
   // The whole member, checked: header, data size equal to the header's shape and dtype, CRC-32.
   NpyArray read(int member) const;
+  // The same with the data into `data` (its capacity reused: no allocation once it has held as much).
+  NpyHeader read_into(int member, std::string& data) const;
+  // Whether read() takes the member without libzip's stream (its place agreed with libzip's listing).
+  bool reads_directly(int member) const;
 
  private:
   struct Impl;

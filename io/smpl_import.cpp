@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include "io/error.hpp"
@@ -58,6 +59,32 @@ NpyHeader float_matrix(const NpzReader& npz, int member, int width, std::int64_t
   *frames = h.shape[0];
   return h;
 }
+
+bool host_little_endian() {
+  const std::uint16_t one = 1;
+  unsigned char first = 0;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
+}
+
+// element i of a C-order float array as a double; the common case (float64 in the host's order) loads
+// directly, the others go through npy_float_at (the same value either way)
+struct FloatColumn {
+  const char* data;
+  const std::string* bytes;
+  const NpyHeader* header;
+  bool native_f8;
+  FloatColumn(const std::string& c_order, const NpyHeader& h)
+      : data(c_order.data()), bytes(&c_order), header(&h), native_f8(h.item_size == 8 && h.big_endian != host_little_endian()) {}
+  double operator[](std::size_t i) const {
+    if (native_f8) {
+      double v;
+      std::memcpy(&v, data + 8 * i, 8);
+      return v;
+    }
+    return npy_float_at(*bytes, *header, i);
+  }
+};
 
 }  // namespace
 
@@ -146,34 +173,54 @@ void smpl_poses_to_quats(const std::vector<const NpzEntry*>& pose_arrays, SmplLa
                          std::vector<float>& local_rotation) {
   const std::vector<PoseKey> keys = smpl_pose_keys(layout);
   const std::array<PoseSlot, kSmplJoints> slots = smpl_pose_slots(layout);
-  local_rotation.assign(static_cast<std::size_t>(frames) * kSmplJoints * 4, 0.0f);
+  local_rotation.resize(static_cast<std::size_t>(frames) * kSmplJoints * 4);  // every element is written below
   std::vector<std::string> scratch(pose_arrays.size());
-  std::vector<const std::string*> c_order(pose_arrays.size());
+  std::vector<FloatColumn> columns;
   for (std::size_t k = 0; k < pose_arrays.size(); ++k)
-    c_order[k] = &npy_c_order_view(pose_arrays[k]->data, pose_arrays[k]->header, scratch[k]);
+    columns.emplace_back(npy_c_order_view(pose_arrays[k]->data, pose_arrays[k]->header, scratch[k]), pose_arrays[k]->header);
   for (std::int64_t f = 0; f < frames; ++f)
     for (int j = 0; j < kSmplJoints; ++j) {
       float* q = local_rotation.data() + (static_cast<std::size_t>(f) * kSmplJoints + static_cast<std::size_t>(j)) * 4;
       const PoseSlot s = slots[static_cast<std::size_t>(j)];
       if (s.key < 0) {
         q[0] = 1.0f;
+        q[1] = q[2] = q[3] = 0.0f;
         continue;
       }
-      const NpyHeader& h = pose_arrays[static_cast<std::size_t>(s.key)]->header;
-      const std::string& d = *c_order[static_cast<std::size_t>(s.key)];
+      const FloatColumn& d = columns[static_cast<std::size_t>(s.key)];
       const std::size_t at = static_cast<std::size_t>(f) * static_cast<std::size_t>(keys[static_cast<std::size_t>(s.key)].width) +
                              static_cast<std::size_t>(s.column);
-      const std::array<float, 4> r = axis_angle_to_quat(npy_float_at(d, h, at), npy_float_at(d, h, at + 1), npy_float_at(d, h, at + 2));
+      const std::array<float, 4> r = axis_angle_to_quat(d[at], d[at + 1], d[at + 2]);
       std::copy(r.begin(), r.end(), q);
     }
 }
 
 SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, const SmplImportOptions& options) {
   SmplClipData out;
-  out.arrays.reserve(npz.members().size());
-  for (std::size_t m = 0; m < npz.members().size(); ++m) {
-    NpyArray a = npz.read(static_cast<int>(m));
-    out.arrays.push_back({npz.members()[m].key, a.header, std::move(a.data), npz.members()[m].compressed});
+  read_smpl_file(npz, info, options, out);
+  return out;
+}
+
+void read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, const SmplImportOptions& options, SmplClipData& out) {
+  // the recycled entries keep their data buffers: a member reads into the largest free one
+  std::vector<std::string> spare;
+  for (NpzEntry& e : out.arrays) spare.push_back(std::move(e.data));
+  std::sort(spare.begin(), spare.end(), [](const std::string& a, const std::string& b) { return a.capacity() < b.capacity(); });
+  out.arrays.resize(npz.members().size());
+  std::vector<std::size_t> order(npz.members().size());  // members from the largest, so each takes a buffer that fits
+  for (std::size_t m = 0; m < order.size(); ++m) order[m] = m;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return npz.members()[a].size > npz.members()[b].size; });
+  for (const std::size_t m : order) {
+    NpzEntry& e = out.arrays[m];
+    if (!spare.empty()) {
+      e.data = std::move(spare.back());
+      spare.pop_back();
+    } else {
+      e.data.clear();
+    }
+    e.key = npz.members()[m].key;
+    e.compressed = npz.members()[m].compressed;
+    e.header = npz.read_into(static_cast<int>(m), e.data);
   }
   const auto entry = [&](const char* key) -> const NpzEntry& {
     for (const NpzEntry& e : out.arrays)
@@ -181,11 +228,17 @@ SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, cons
     bad(npz.name(), std::string("key '") + key + "' missing");
   };
   const auto check_finite = [&](const NpzEntry& e, int width) {
+    // the scan saw this shape; a file rewritten since then must not be read past its end
+    if (e.header.kind != 'f' || (e.header.item_size != 4 && e.header.item_size != 8) || e.header.shape.size() != 2 ||
+        e.header.shape[0] != info.frames || e.header.shape[1] != width)
+      bad(npz.name() + ":" + e.key, "is " + e.header.descr + " " + e.header.shape_text() + " now, but was scanned as float [" +
+                                        std::to_string(info.frames) + ", " + std::to_string(width) + "] (the file changed?)");
     std::string scratch;
     const std::string& c = npy_c_order_view(e.data, e.header, scratch);
+    const FloatColumn column(c, e.header);
     const auto n = static_cast<std::size_t>(e.header.elements());
     for (std::size_t i = 0; i < n; ++i)
-      if (!std::isfinite(npy_float_at(c, e.header, i)))
+      if (!std::isfinite(column[i]))
         bad(npz.name() + ":" + e.key, "frame " + std::to_string(i / static_cast<std::size_t>(width)) + ", column " +
                                           std::to_string(i % static_cast<std::size_t>(width)) + " is " +
                                           (std::isnan(npy_float_at(c, e.header, i)) ? "NaN" : "infinite"));
@@ -205,13 +258,12 @@ SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, cons
     scale = npy_number_at(s.data, s.header, 0);
   }
   std::string scratch;
-  const std::string& t = npy_c_order_view(trans.data, trans.header, scratch);
+  const FloatColumn t(npy_c_order_view(trans.data, trans.header, scratch), trans.header);
   out.root_translation.resize(static_cast<std::size_t>(info.frames) * 3);
   for (std::size_t i = 0; i < out.root_translation.size(); ++i) {
     const double root = options.body_model != nullptr ? static_cast<double>(info.offsets[i % 3]) : 0.0;  // the pelvis' rest place
-    out.root_translation[i] = static_cast<float>(npy_float_at(t, trans.header, i) / scale + root);
+    out.root_translation[i] = static_cast<float>(t[i] / scale + root);
   }
-  return out;
 }
 
 }  // namespace declash::io

@@ -54,6 +54,9 @@ struct SmplClipData {
 // Reads the whole file; throws Error(bad_data) naming the file, key, frame and column of a NaN or
 // infinite pose or translation.
 SmplClipData read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, const SmplImportOptions& options);
+// The same into `out`, reusing the capacity of its buffers (a clip recycled by the import pipeline):
+// after the first few clips, reading allocates and page-faults nothing.
+void read_smpl_file(const NpzReader& npz, const SmplClipInfo& info, const SmplImportOptions& options, SmplClipData& out);
 
 // The quaternions import makes of one clip's pose arrays (the same as read_smpl_file's): export
 // compares them with the file's to find the joints a repair changed.

@@ -104,6 +104,7 @@ TEST(Npz, OwnArchivesReadBackStoredDeflatedAndZip64) {
     for (std::size_t m = 0; m < entries.size(); ++m) {
       EXPECT_EQ(npz.members()[m].key, entries[m].key);
       EXPECT_EQ(npz.members()[m].compressed, entries[m].compressed);
+      EXPECT_TRUE(npz.reads_directly(static_cast<int>(m))) << "zip64 " << zip64 << ", member " << m;
       const NpyArray a = npz.read(static_cast<int>(m));
       EXPECT_EQ(a.header.descr, entries[m].header.descr);
       EXPECT_EQ(a.header.shape, entries[m].header.shape);
@@ -142,6 +143,51 @@ TEST(Npz, TruncatedAndInconsistentArchivesExit65NamingFileAndKey) {
   EXPECT_THROW((void)NpzReader::open_memory(flipped, "crc.npz").read(0), Error);
 }
 
+// the direct reads (one pread for a stored member, one libdeflate call for a deflated one) check the CRC-32
+// themselves: a CRC changed consistently in the local and central headers passes libzip's open and its
+// consistency check, so only the data's own CRC can catch it
+TEST(Npz, DirectReadsCheckTheCrcOfStoredAndDeflatedMembers) {
+  for (const bool compressed : {false, true}) {
+    const std::string bytes = write_npz({float_entry("poses", "<f8", {40, 156}, compressed)});
+    ASSERT_TRUE(NpzReader::open_memory(bytes, "good.npz").reads_directly(0));
+    std::string wrong = bytes;
+    const std::size_t local = wrong.find("PK\x03\x04"), central = wrong.find("PK\x01\x02");
+    ASSERT_EQ(local, 0u);
+    ASSERT_NE(central, std::string::npos);
+    wrong[local + 14] ^= 0x01;    // local header CRC-32
+    wrong[central + 16] ^= 0x01;  // central directory CRC-32
+    const NpzReader npz = NpzReader::open_memory(wrong, "crc.npz");
+    ASSERT_TRUE(npz.reads_directly(0));
+    EXPECT_NO_THROW((void)npz.header(0));  // the header alone is not checked (libzip's stream does the same)
+    try {
+      (void)npz.read(0);
+      ADD_FAILURE() << "accepted a wrong CRC, compressed " << compressed;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_data);
+      EXPECT_NE(std::string(e.what()).find("crc.npz:poses"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
+    }
+  }
+  // a corrupt deflate stream (bytes flipped in the middle of the member) is refused too
+  const std::string deflated = write_npz({float_entry("poses", "<f8", {40, 156}, true)});
+  std::string broken = deflated;
+  for (std::size_t i = 0; i < 64; ++i) broken[deflated.size() / 3 + i] ^= 0x5a;
+  EXPECT_THROW((void)NpzReader::open_memory(broken, "broken.npz").read(0), Error);
+}
+
+// read_into reuses a buffer of any size and leaves exactly the member's data in it
+TEST(Npz, ReadIntoARecycledBufferGivesTheSameData) {
+  const std::vector<NpzEntry> entries = {float_entry("poses", "<f8", {30, 156}, false), float_entry("trans", ">f4", {30, 3}, true)};
+  const NpzReader npz = NpzReader::open_memory(write_npz(entries), "mem.npz");
+  for (int m = 0; m < 2; ++m)
+    for (const std::size_t before : {std::size_t(0), std::size_t(17), entries[static_cast<std::size_t>(m)].data.size(), std::size_t(100000)}) {
+      std::string buffer(before, 'x');
+      const NpyHeader h = npz.read_into(m, buffer);
+      EXPECT_EQ(h.shape, entries[static_cast<std::size_t>(m)].header.shape);
+      EXPECT_EQ(buffer, entries[static_cast<std::size_t>(m)].data) << "member " << m << ", buffer of " << before;
+    }
+}
+
 // NumPy writes every supported kind; declash reads each value and writes archives NumPy reads back equal
 TEST(Npz, AgreesWithNumPyBothWays) {
   if (test::python_with_numpy().empty()) GTEST_SKIP() << "no python3 with numpy on this machine (Debian: python3-numpy)";
@@ -174,6 +220,7 @@ print('ok')
     const NpzReader npz = NpzReader::open_file(dir.file(name));
     ASSERT_EQ(npz.members().size(), 11u);
     EXPECT_EQ(npz.members()[0].compressed, std::string(name) == "deflated.npz");
+    for (int m = 0; m < 11; ++m) EXPECT_TRUE(npz.reads_directly(m)) << name << " member " << m;
     const NpyArray be4 = npz.read(npz.find("be4"));
     EXPECT_TRUE(be4.header.big_endian);
     for (std::size_t i = 0; i < 24; ++i) EXPECT_EQ(npy_float_at(be4.data, be4.header, i), 0.5 * double(i) - 2.0);
