@@ -5,12 +5,14 @@ if(NOT DECLASH_IO_SOURCES)
   return()
 endif()
 add_library(declash_io STATIC ${DECLASH_IO_SOURCES})
-# libzip reads .npz archives (zip64, CRC and header checks, inflate through zlib); zlib deflates on write
+# libzip opens and validates .npz archives (zip64, header checks) and reads the members io/zip_directory
+# cannot place (CRC-checked, inflate through zlib); zlib deflates on write
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
 # libdeflate (libdeflate-dev) inflates gzip HDF5 chunks on the pipeline's workers (io/deflate_chunks):
-# 2.1x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock
+# 2.1x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock; and .npz
+# members in one call each, with their CRC-32 (io/npz_reader)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE
                       declash_warnings)

@@ -78,17 +78,22 @@ std::size_t ZipBytes::read_at(std::uint64_t offset, char* out, std::size_t n) co
 }
 
 std::optional<std::vector<ZipEntryPlace>> read_zip_directory(const ZipBytes& bytes) {
-  // the end record: the last signature in the final 64 KiB + 22 bytes (a comment may follow it)
-  const std::uint64_t tail_size = std::min<std::uint64_t>(bytes.size(), 65535 + kEndBytes);
+  // the end record: the last signature in the final 64 KiB + 22 bytes (a comment may follow it); the
+  // last 1 KiB first, where it is without a long comment (NumPy writes none)
   std::string tail;
-  if (tail_size < kEndBytes || !read_exact(bytes, bytes.size() - tail_size, tail, static_cast<std::size_t>(tail_size)))
-    return std::nullopt;
+  std::uint64_t tail_size = 0;
   std::size_t end = std::string::npos;
-  for (std::size_t at = tail.size() - kEndBytes + 1; at-- > 0;)
-    if (le32(tail.data() + at) == kEndSignature) {
-      end = at;
-      break;
-    }
+  for (const std::uint64_t window : {std::uint64_t(1024), std::uint64_t(65535 + kEndBytes)}) {
+    tail_size = std::min<std::uint64_t>(bytes.size(), window);
+    if (tail_size < kEndBytes || !read_exact(bytes, bytes.size() - tail_size, tail, static_cast<std::size_t>(tail_size)))
+      return std::nullopt;
+    for (std::size_t at = tail.size() - kEndBytes + 1; at-- > 0;)
+      if (le32(tail.data() + at) == kEndSignature) {
+        end = at;
+        break;
+      }
+    if (end != std::string::npos || tail_size == bytes.size()) break;
+  }
   if (end == std::string::npos) return std::nullopt;
   const char* r = tail.data() + end;
   if (le16(r + 4) != 0 || le16(r + 6) != 0) return std::nullopt;  // one disk only
