@@ -36,6 +36,7 @@ struct ImportOptions {
   std::string log_level = "info";
   bool force = false;            // replace existing outputs; import an implausible body height after --unit
   bool skip_mismatched = false;  // leave out files whose topology differs from the first
+  int threads = 0;               // 0: all cores
 };
 
 struct ExportOptions {
@@ -86,8 +87,8 @@ void write_dataset(const engine::MotionData& data, const io::BvhSourceSet& layou
                    const ImportOptions& o) {
   io::WriteOptions w;
   // the files' own layout, so export bvh can give them back as they were written
-  w.write_extra = [&layout](io::h5::Id file, io::h5::Id gcpl, io::h5::Id dcpl, const std::string& path) {
-    io::write_bvh_source(file, gcpl, dcpl, layout, path);
+  w.write_extra = [&layout, &o](io::h5::Id file, io::h5::Id gcpl, io::h5::Id dcpl, const std::string& path) {
+    io::write_bvh_source(file, gcpl, dcpl, layout, path, o.threads);
   };
   w.mode = io::WriteMode::frames;
   w.quat_order = *io::parse_quat_order(o.quat_order);
@@ -107,8 +108,9 @@ bool output_is_folder(const std::string& output) {
   return (!output.empty() && output.back() == '/') || std::filesystem::is_directory(output, error);
 }
 
-void import_bvh(const ImportOptions& o) {
+void import_bvh(ImportOptions o) {
   apply_verbosity(o.quiet, o.log_level);
+  o.threads = usable_threads(o.threads);
   const io::LengthUnit unit = unit_or_usage_error(o.unit);
   const bool by_topology = output_is_folder(o.output);
   std::vector<std::filesystem::path> inputs(o.inputs.begin(), o.inputs.end());
@@ -128,7 +130,7 @@ void import_bvh(const ImportOptions& o) {
   facts.skip_mismatched = o.skip_mismatched;
   if (!by_topology) {
     io::BvhSourceSet layout;
-    const engine::MotionData data = io::import_bvh(sources, unit, &warnings, &facts, &layout);
+    const engine::MotionData data = io::import_bvh(sources, unit, &warnings, &facts, &layout, o.threads);
     for (const std::string& w : warnings) spdlog::warn("{}", w);
     refuse_implausible_heights(facts, o);
     if (!facts.skipped.empty()) {
@@ -139,7 +141,7 @@ void import_bvh(const ImportOptions& o) {
     write_dataset(data, layout, o.output, o);
     return;
   }
-  std::vector<io::BvhTopologyDataset> datasets = io::import_bvh_by_topology(sources, unit, &warnings, &facts);
+  std::vector<io::BvhTopologyDataset> datasets = io::import_bvh_by_topology(sources, unit, &warnings, &facts, o.threads);
   for (const std::string& w : warnings) spdlog::warn("{}", w);
   refuse_implausible_heights(facts, o);
   // every dataset file is checked against the inputs and the others before the first is written
@@ -256,6 +258,10 @@ void add_import_command(CLI::App& app) {
       ->check(CLI::IsMember({"xyzw", "wxyz"}))
       ->capture_default_str();
   cmd->add_option("--compression", o->compression, "none or gzip")->check(CLI::IsMember({"none", "gzip"}))->capture_default_str();
+  cmd->add_option("--threads", o->threads,
+                  "Threads that read, parse and deflate the files (0: all cores; the output is the same for any)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--skip-mismatched", o->skip_mismatched,
                 "Leave out (and list) files whose skeleton differs from the first file's, instead of stopping");
   add_verbosity_options(*cmd, o->quiet, o->log_level);

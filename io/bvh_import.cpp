@@ -8,6 +8,7 @@
 
 #include "io/bvh_reader.hpp"
 #include "io/error.hpp"
+#include "io/ordered_parallel.hpp"
 
 namespace declash::io {
 namespace {
@@ -147,6 +148,8 @@ class DatasetBuilder {
     frames.root_translation.insert(frames.root_translation.end(), clip.root_translation.begin(), clip.root_translation.end());
   }
   bool empty() const { return data_.header.clips.empty(); }
+  // room for the frame lines up front (the files' sizes bound them), so the text is not copied as it grows
+  void reserve_text(std::size_t bytes) { layout_.frame_text.reserve(bytes); }
   const engine::SkeletonSpec& skeleton() const { return data_.header.skeleton; }
   BvhSourceSet take_layout() { return std::move(layout_); }
   engine::MotionData finish() {
@@ -175,6 +178,12 @@ void note_height(const BvhClip& clip, BvhImportFacts* facts) {
   }
 }
 
+// files are read and converted on the workers, a few per thread ahead of the dataset being built
+std::size_t window(int threads) { return 4 * static_cast<std::size_t>(std::max(threads, 1)); }
+auto read_source(const std::vector<BvhSource>& sources, const LengthUnit& unit) {
+  return [&sources, &unit](std::size_t i) { return read_bvh(sources[i].file, unit, nullptr); };
+}
+
 // the clip without its frames, kept for the warnings
 BvhClip facts_only(BvhClip&& clip) {
   clip.local_rotation = {};
@@ -186,20 +195,29 @@ BvhClip facts_only(BvhClip&& clip) {
 }  // namespace
 
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                              std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout) {
+                              std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout,
+                              int threads) {
   if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
   DatasetBuilder builder(unit);
   std::vector<std::string> mismatches;   // files whose topology differs from the first
   std::vector<BvhClip> infos;            // per-clip facts for the warnings, without their frames
   const bool skip = facts != nullptr && facts->skip_mismatched;
-
+  std::size_t bytes = 0;
   for (const BvhSource& source : sources) {
-    BvhClip clip = read_bvh(source.file, unit, nullptr);
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(source.file, ec);
+    if (!ec) bytes += static_cast<std::size_t>(size);
+  }
+  builder.reserve_text(bytes);
+
+  ordered_parallel<BvhClip>(sources.size(), threads, window(threads), read_source(sources, unit),
+                            [&](std::size_t i, BvhClip&& clip) {
+    const BvhSource& source = sources[i];
     if (!builder.empty()) {
       if (const std::string diff = topology_difference(builder.skeleton(), clip.skeleton); !diff.empty()) {
         // keep reading, so the error lists every file that differs, not only the first
         mismatches.push_back(source.file.string() + " (" + diff + ")");
-        continue;
+        return;
       }
     }
     if (mismatches.empty() || skip) {
@@ -207,7 +225,7 @@ engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const Lengt
       note_height(clip, facts);
     }
     infos.push_back(facts_only(std::move(clip)));
-  }
+  });
 
   if (!mismatches.empty() && skip) {
     facts->skipped = mismatches;
@@ -247,24 +265,26 @@ std::string topology_name(const engine::SkeletonSpec& skeleton) {
 }
 
 std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSource>& sources, const LengthUnit& unit,
-                                                       std::vector<std::string>* warnings, BvhImportFacts* facts) {
+                                                       std::vector<std::string>* warnings, BvhImportFacts* facts,
+                                                       int threads) {
   if (sources.empty()) throw Error(ErrorKind::missing_input, "no BVH files to import");
   std::vector<DatasetBuilder> builders;
   std::vector<BvhTopologyDataset> out;
   std::vector<BvhClip> infos;
-  for (const BvhSource& source : sources) {
-    BvhClip clip = read_bvh(source.file, unit, nullptr);
+  ordered_parallel<BvhClip>(sources.size(), threads, window(threads), read_source(sources, unit),
+                            [&](std::size_t i, BvhClip&& clip) {
+    const BvhSource& source = sources[i];
     std::size_t k = 0;
     while (k < builders.size() && !topology_difference(builders[k].skeleton(), clip.skeleton).empty()) ++k;
     if (k == builders.size()) {
       builders.emplace_back(unit);
-      out.push_back({topology_name(clip.skeleton), {}, {}, {}});
+      out.emplace_back().name = topology_name(clip.skeleton);
     }
     builders[k].add(clip, source.clip_name);
     out[k].files.push_back(source.file.string());
     note_height(clip, facts);
     infos.push_back(facts_only(std::move(clip)));
-  }
+  });
   for (std::size_t k = 0; k < builders.size(); ++k) {
     out[k].layout = builders[k].take_layout();
     out[k].data = builders[k].finish();
@@ -274,8 +294,9 @@ std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSour
 }
 
 engine::MotionData import_bvh_paths(const std::vector<fs::path>& inputs, const LengthUnit& unit,
-                                    std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout) {
-  return import_bvh(collect_bvh_sources(inputs), unit, warnings, facts, layout);
+                                    std::vector<std::string>* warnings, BvhImportFacts* facts, BvhSourceSet* layout,
+                                    int threads) {
+  return import_bvh(collect_bvh_sources(inputs), unit, warnings, facts, layout, threads);
 }
 
 }  // namespace declash::io

@@ -41,15 +41,17 @@ struct BvhImportFacts {
 // naming the file and line for malformed files, and listing the files whose topology differs from the
 // first (unless facts->skip_mismatched, which skips and lists them). Warnings (promoted roots,
 // implausible heights) are summarised over files into *warnings. *layout, when given, receives every
-// clip's source text (/source/bvh), for an export in the files' own layout.
+// clip's source text (/source/bvh), for an export in the files' own layout. Files are read and parsed
+// on `threads` worker threads and added in order: the result and the error thrown are the same for any
+// number of threads (the first file in order that fails is the one named).
 engine::MotionData import_bvh(const std::vector<BvhSource>& sources, const LengthUnit& unit,
                               std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr,
-                              BvhSourceSet* layout = nullptr);
+                              BvhSourceSet* layout = nullptr, int threads = 1);
 
 // collect_bvh_sources, then import_bvh.
 engine::MotionData import_bvh_paths(const std::vector<std::filesystem::path>& inputs, const LengthUnit& unit,
                                     std::vector<std::string>* warnings = nullptr, BvhImportFacts* facts = nullptr,
-                                    BvhSourceSet* layout = nullptr);
+                                    BvhSourceSet* layout = nullptr, int threads = 1);
 
 // One dataset per topology: its name (root joint, joint count, hash of names and parents, e.g.
 // "Hips-31joints-1a2b3c4d", the same for the same topology), its data and the files in it.
@@ -60,9 +62,10 @@ struct BvhTopologyDataset {
   BvhSourceSet layout;  // the clips' source text (/source/bvh)
 };
 std::string topology_name(const engine::SkeletonSpec& skeleton);
-// Every source into the dataset of its topology, topologies in order of first appearance.
+// Every source into the dataset of its topology, topologies in order of first appearance (threads as
+// import_bvh).
 std::vector<BvhTopologyDataset> import_bvh_by_topology(const std::vector<BvhSource>& sources, const LengthUnit& unit,
                                                        std::vector<std::string>* warnings = nullptr,
-                                                       BvhImportFacts* facts = nullptr);
+                                                       BvhImportFacts* facts = nullptr, int threads = 1);
 
 }  // namespace declash::io

@@ -521,10 +521,25 @@ std::string read_text_file(const std::filesystem::path& file) {
     const std::error_code ec(errno, std::generic_category());
     throw Error(ErrorKind::missing_input, file.string() + ": cannot open: " + ec.message());
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
+  // one read into a string of the file's size (a stream buffer would copy it twice more)
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  std::string text;
+  if (size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  // a file that grew while being read (or whose size a pipe does not tell) is read to its end
+  if (in.good() || size <= 0) {
+    in.clear();
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    text += std::move(rest).str();
+  }
   if (in.bad()) throw Error(ErrorKind::missing_input, file.string() + ": read failed");
-  return std::move(buffer).str();
+  return text;
 }
 
 BvhClip read_bvh(const std::filesystem::path& file, const LengthUnit& unit, std::vector<std::string>* warnings) {
@@ -542,14 +557,14 @@ BvhSourceText source_text(std::string_view text, const BvhDocument& doc) {
   BvhSourceText out;
   out.hierarchy = std::string(text.substr(0, doc.motion_offset));
   out.motion_header = std::string(text.substr(doc.motion_offset, doc.values_offset - doc.motion_offset));
-  out.frame_lines.reserve(static_cast<std::size_t>(doc.num_frames));
+  out.frame_text.reserve(text.size() - doc.values_offset + 1);
   std::size_t pos = doc.values_offset;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     const std::string_view line = text.substr(pos, end - pos);
     // the parser's rule: a line with no token (blank, or only a '\r') carries no frame
-    if (!trim(line).empty()) out.frame_lines.emplace_back(line);
+    if (!trim(line).empty()) (out.frame_text += line) += '\n';
     pos = end + 1;
   }
   return out;

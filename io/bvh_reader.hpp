@@ -53,11 +53,11 @@ struct BvhDocument {
 };
 
 // The file's own text, kept so an export can restore the layout exactly (io/bvh_source.hpp):
-// hierarchy + motion_header + each frame line followed by '\n' is the file again, less blank lines.
+// hierarchy + motion_header + frame_text is the file again, less blank lines (and with a last '\n').
 struct BvhSourceText {
-  std::string hierarchy;                 // from the start (a byte order mark included) up to MOTION
-  std::string motion_header;             // "MOTION" through the "Frame Time:" line and its line end
-  std::vector<std::string> frame_lines;  // each frame's line as written, without its '\n' (a '\r' kept)
+  std::string hierarchy;      // from the start (a byte order mark included) up to MOTION
+  std::string motion_header;  // "MOTION" through the "Frame Time:" line and its line end
+  std::string frame_text;     // each frame's line as written (a '\r' kept), each ended by '\n'
 };
 
 // Cuts a parsed file's text into its BvhSourceText (the lines with at least one value are the frames).

@@ -19,6 +19,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/pipeline/motion.hpp"
@@ -34,16 +35,26 @@ struct BvhSourceSet {
   std::vector<std::int32_t> clip_hierarchy;   // [K]
   std::vector<std::string> motion_header;     // [K]
   std::vector<std::string> file;              // [K]
-  std::vector<std::string> frame_line;        // [N]
+  std::string frame_text;                     // every frame's line, each ended by '\n' (the dataset's bytes)
+  std::vector<std::size_t> line_start{0};     // [N + 1]: frame f's line starts at line_start[f]
 
   // Appends one clip (its frames after those already added), sharing a hierarchy text already held.
   void add(BvhSourceText&& text, const std::string& source_file);
   std::size_t clips() const { return clip_hierarchy.size(); }
+  std::size_t frames() const { return line_start.size() - 1; }
+  // frame f's line, without its '\n'
+  std::string_view frame_line(std::size_t f) const {
+    return std::string_view(frame_text).substr(line_start[f], line_start[f + 1] - 1 - line_start[f]);
+  }
+  // Sets frame_text and the line starts from text (every line ended by '\n').
+  void set_frame_text(std::string&& text);
 };
 
 // Writes set as /source/bvh into an open file (group and dataset creation property lists given, so the
-// caller's time-stamp setting holds). Throws io::Error(write_failed) naming path and the object.
-void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet& set, const std::string& path);
+// caller's time-stamp setting holds), frame_text deflated on `threads` threads. Throws
+// io::Error(write_failed) naming path and the object.
+void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet& set, const std::string& path,
+                      int threads = 1);
 
 // /source/bvh of a file, checked against its clip table; empty when the file has none. Throws
 // io::Error(bad_data) naming the dataset when it is malformed or does not match header.

@@ -24,11 +24,21 @@ void BvhSourceSet::add(BvhSourceText&& text, const std::string& source_file) {
   clip_hierarchy.push_back(static_cast<std::int32_t>(h));
   motion_header.push_back(std::move(text.motion_header));
   file.push_back(source_file);
-  frame_line.insert(frame_line.end(), std::make_move_iterator(text.frame_lines.begin()),
-                    std::make_move_iterator(text.frame_lines.end()));
+  const std::size_t begin = frame_text.size();
+  frame_text += text.frame_text;
+  for (std::size_t pos = begin; pos < frame_text.size(); ++pos)
+    if (frame_text[pos] == '\n') line_start.push_back(pos + 1);
 }
 
-void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet& set, const std::string& path) {
+void BvhSourceSet::set_frame_text(std::string&& text) {
+  frame_text = std::move(text);
+  line_start.assign(1, 0);
+  for (std::size_t pos = 0; pos < frame_text.size(); ++pos)
+    if (frame_text[pos] == '\n') line_start.push_back(pos + 1);
+}
+
+void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet& set, const std::string& path,
+                      int threads) {
   auto where = [&](const std::string& object) { return path + ":" + kGroup + object; };
   // /source may hold other formats' groups (/source/npz): open it when it is there
   h5::Handle source;
@@ -62,7 +72,7 @@ void write_bvh_source(h5::Id file, h5::Id gcpl, h5::Id dcpl, const BvhSourceSet&
   }
   h5::write_string_dataset(group.get(), "motion_header", set.motion_header, dcpl, kWrite, where("/motion_header"));
   h5::write_string_dataset(group.get(), "file", set.file, dcpl, kWrite, where("/file"));
-  write_line_text(group.get(), "frame_text", set.frame_line, dcpl, where("/frame_text"));
+  write_line_text(group.get(), "frame_text", std::string_view(set.frame_text), dcpl, where("/frame_text"), threads);
 }
 
 std::optional<BvhSourceSet> read_bvh_source(const std::string& path, const engine::MotionHeader& header) {
@@ -101,7 +111,7 @@ std::optional<BvhSourceSet> read_bvh_source(const std::string& path, const engin
   set.hierarchy = strings("hierarchy");
   set.motion_header = strings("motion_header");
   set.file = strings("file");
-  set.frame_line = read_line_text(group.get(), "frame_text", where("/frame_text"));
+  set.set_frame_text(read_joined_line_text(group.get(), "frame_text", where("/frame_text")));
   {
     const std::string context = where("/clip_hierarchy");
     const h5::Handle dataset =
@@ -127,7 +137,9 @@ std::optional<BvhSourceSet> read_bvh_source(const std::string& path, const engin
   };
   sized(set.motion_header, "motion_header", header.clips.size(), "clip");
   sized(set.file, "file", header.clips.size(), "clip");
-  sized(set.frame_line, "frame_text", static_cast<std::size_t>(header.num_frames), "frame (lines)");
+  if (set.frames() != static_cast<std::size_t>(header.num_frames))
+    throw Error(kBad, where("/frame_text") + ": " + std::to_string(set.frames()) + " lines, expected one per frame (" +
+                          std::to_string(header.num_frames) + ")");
   return set;
 }
 

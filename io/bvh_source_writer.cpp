@@ -17,7 +17,7 @@ struct Token {
   std::size_t begin = 0, size = 0;
 };
 
-std::vector<Token> tokens_of(const std::string& line) {
+std::vector<Token> tokens_of(std::string_view line) {
   std::vector<Token> out;
   std::size_t pos = 0;
   auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
@@ -67,7 +67,8 @@ BvhRestoreFacts write_bvh_source_layout(std::ostream& out, const BvhSourceSet& s
 
   // the original, parsed and converted as the import did: its quaternions are what an untouched frame holds
   std::string text = hierarchy + set.motion_header[clip];
-  for (std::size_t f = 0; f < length; ++f) (text += set.frame_line[first_line + f]) += '\n';
+  text.append(std::string_view(set.frame_text).substr(set.line_start[first_line],
+                                                      set.line_start[first_line + length] - set.line_start[first_line]));
   const BvhDocument doc = parse_bvh(text, source);
   const BvhClip original = convert_bvh(doc, set.unit);
   const int joints = header.num_joints();
@@ -85,7 +86,7 @@ BvhRestoreFacts write_bvh_source_layout(std::ostream& out, const BvhSourceSet& s
   const std::size_t stored_joints = static_cast<std::size_t>(joints);
   const Eigen::Quaterniond unfold = original.folded_rotation.conjugate();
   for (std::size_t f = 0; f < length; ++f) {
-    const std::string& line = set.frame_line[first_line + f];
+    const std::string_view line = set.frame_line(first_line + f);
     const std::size_t row = static_cast<std::size_t>(info.start - frames.begin) + f;
     const float* now_q = &frames.local_rotation[row * stored_joints * 4];
     const float* was_q = &original.local_rotation[f * stored_joints * 4];
@@ -100,7 +101,7 @@ BvhRestoreFacts write_bvh_source_layout(std::ostream& out, const BvhSourceSet& s
     ++facts.frames_rewritten;
     const std::vector<Token> tokens = tokens_of(line);
     std::vector<std::string> replaced(tokens.size());
-    auto token = [&](int column) { return std::string_view(line).substr(tokens[column].begin, tokens[column].size); };
+    auto token = [&](int column) { return line.substr(tokens[column].begin, tokens[column].size); };
     for (std::size_t s = 0; s < stored_joints; ++s) {
       const BvhJoint& joint = doc.joints[original.first_joint + s];
       std::vector<int> rotation_columns, position_columns(3, -1);

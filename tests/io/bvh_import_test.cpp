@@ -148,5 +148,36 @@ TEST_F(BvhImport, WarningsAreSummarisedOverFiles) {
   EXPECT_TRUE(warnings.empty());
 }
 
+TEST_F(BvhImport, ThreadsGiveTheSerialDatasetAndTheSerialError) {
+  // more files than the workers' window, of different lengths, so that they finish out of order
+  for (int k = 0; k < 40; ++k) put("f" + std::to_string(100 + k) + ".bvh", body(70 + k % 7, 1 + (k * 37) % 23));
+  BvhSourceSet serial_layout, parallel_layout;
+  const engine::MotionData serial = import_bvh_paths({root_}, centimeters(), nullptr, nullptr, &serial_layout, 1);
+  const engine::MotionData parallel = import_bvh_paths({root_}, centimeters(), nullptr, nullptr, &parallel_layout, 3);
+  ASSERT_EQ(parallel.header.clips.size(), 40u);
+  for (std::size_t k = 0; k < 40; ++k) {
+    EXPECT_EQ(parallel.header.clips[k].name, serial.header.clips[k].name);
+    EXPECT_EQ(parallel.header.clips[k].start, serial.header.clips[k].start);
+  }
+  EXPECT_EQ(parallel.frames.local_rotation, serial.frames.local_rotation);
+  EXPECT_EQ(parallel.frames.root_translation, serial.frames.root_translation);
+  EXPECT_EQ(parallel.header.clip_joint_offset, serial.header.clip_joint_offset);
+  EXPECT_EQ(parallel_layout.frame_text, serial_layout.frame_text);
+  EXPECT_EQ(parallel_layout.line_start, serial_layout.line_start);
+  EXPECT_EQ(parallel_layout.file, serial_layout.file);
+  // two bad files: the first in order is named, for any number of threads (the later one may parse first)
+  put("f110.bvh", body(80, 3).substr(0, 60));
+  put("f130.bvh", "HIERARCHY\n");
+  for (int threads : {1, 3}) {
+    try {
+      import_bvh_paths({root_}, centimeters(), nullptr, nullptr, nullptr, threads);
+      FAIL() << "expected io::Error, threads " << threads;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_data);
+      EXPECT_EQ(std::string(e.what()).rfind((root_ / "f110.bvh").string() + ":", 0), 0u) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace declash::io

@@ -166,12 +166,16 @@ TEST(BvhSource, HierarchiesAreSharedAndFramesFollowTheirClips) {
     BvhSourceText text;
     text.hierarchy = k == 2 ? "other" : "same";
     text.motion_header = "M" + std::to_string(k);
-    text.frame_lines = {std::to_string(k) + "a", std::to_string(k) + "b"};
+    text.frame_text = std::to_string(k) + "a\n" + std::to_string(k) + "b\n";
     set.add(std::move(text), "f" + std::to_string(k));
   }
   EXPECT_EQ(set.hierarchy, (std::vector<std::string>{"same", "other"}));
   EXPECT_EQ(set.clip_hierarchy, (std::vector<std::int32_t>{0, 0, 1}));
-  EXPECT_EQ(set.frame_line, (std::vector<std::string>{"0a", "0b", "1a", "1b", "2a", "2b"}));
+  EXPECT_EQ(set.frame_text, "0a\n0b\n1a\n1b\n2a\n2b\n");
+  ASSERT_EQ(set.frames(), 6u);
+  EXPECT_EQ(set.frame_line(0), "0a");
+  EXPECT_EQ(set.frame_line(3), "1b");
+  EXPECT_EQ(set.frame_line(5), "2b");
   EXPECT_EQ(set.file, (std::vector<std::string>{"f0", "f1", "f2"}));
 }
 
@@ -182,7 +186,7 @@ TEST(BvhSource, SourceTextSkipsBlankLinesAndKeepsCarriageReturns) {
   const BvhSourceText cut = source_text(text, doc);
   EXPECT_EQ(cut.hierarchy, "HIERARCHY\r\nROOT a\r\n{\r\n OFFSET 0 0 0\r\n CHANNELS 1 Xrotation\r\n}\r\n");
   EXPECT_EQ(cut.motion_header, "MOTION\r\nFrames: 2\r\nFrame Time: 0.1\r\n");
-  EXPECT_EQ(cut.frame_lines, (std::vector<std::string>{"1.5\r", "2.5"}));
+  EXPECT_EQ(cut.frame_text, "1.5\r\n2.5\n");
 }
 
 }  // namespace
