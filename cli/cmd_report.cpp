@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -33,8 +34,10 @@ void run(const ReportOptions& o) {
   if (!o.gather.original.empty()) paths.add_input(o.gather.original, "--original");
   paths.add_output(o.output, "-o");
   paths.check();
-  io::preflight_hdf5_input(o.gather.file, io::PreflightScope::statistics);
-  if (!o.gather.original.empty()) io::preflight_hdf5_input(o.gather.original, io::PreflightScope::sampled_frames);
+  // both inputs in one preflight child: one fork and one libhdf5 start
+  std::vector<io::PreflightInput> inputs{{o.gather.file, io::PreflightScope::statistics}};
+  if (!o.gather.original.empty()) inputs.push_back({o.gather.original, io::PreflightScope::reader});
+  io::preflight_hdf5_inputs(inputs);
   const report::ReportModel model = report::gather_report(o.gather);
   for (const std::string& note : model.notes) spdlog::info("{}", note);
   const std::string page = report::render_report_html(model);

@@ -10,12 +10,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <new>
 #include <stdexcept>
 
@@ -89,8 +91,8 @@ std::int64_t mapped_bytes() {
 
 // The child: open, validate, walk and close the file, report, _exit. Runs in a fork of a process that
 // may have had other threads, so it uses libhdf5, the reader and malloc only.
-[[noreturn]] void run_child(const std::string& path, PreflightScope scope, int report_fd, int stderr_fd,
-                            pid_t parent, std::int64_t address_limit) {
+[[noreturn]] void run_child(const std::vector<PreflightInput>& inputs, volatile std::uint32_t* reading, int report_fd,
+                            int stderr_fd, pid_t parent, std::int64_t address_limit) {
   // default actions, so that the parent sees the signal that ended the child; no core files
   for (const int s : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXCPU})
     ::signal(s, SIG_DFL);
@@ -119,12 +121,17 @@ std::int64_t mapped_bytes() {
     // closed again before reporting: libhdf5 frees what it parsed, which is where heap corruption it
     // caused while parsing is detected (glibc aborts in free)
     // a check --frames-out file has no /frames: then the statistics reader alone validates what it holds
-    // the report reads the per-frame statistics (their chunk indexes are walked, not their data) and a
-    // few sampled frames through libhdf5, never through the direct reader
-    if (scope != PreflightScope::statistics || read_stored_stats(path, false).has_frames) {
-      const bool sampled = scope == PreflightScope::statistics || scope == PreflightScope::sampled_frames;
-      Hdf5Reader reader(path, !sampled);
-      walk_input_metadata(reader, scope == PreflightScope::reader_and_copies);
+    // the report reads the per-frame statistics (their chunk indexes are walked, not their data) and
+    // sampled frames through the direct reader (one inflate by libdeflate per sampled chunk)
+    for (std::uint32_t i = 0; i < inputs.size(); ++i) {
+      *reading = i;  // the caller blames this file if the child dies from here on
+      const std::string& path = inputs[i].path;
+      const PreflightScope scope = inputs[i].scope;
+      if (scope != PreflightScope::statistics || read_stored_stats(path, FrameColumns::chunk_index).has_frames) {
+        const bool sampled = scope == PreflightScope::sampled_frames;
+        Hdf5Reader reader(path, !sampled);
+        walk_input_metadata(reader, scope == PreflightScope::reader_and_copies);
+      }
     }
   } catch (const Error& e) {
     report = {Outcome::error, static_cast<int>(e.kind()), e.what()};
@@ -232,32 +239,50 @@ std::int64_t preflight_memory_bytes(std::int64_t file_bytes) {
   return (std::int64_t{1} << 30) + 2 * std::max<std::int64_t>(file_bytes, 0);
 }
 
-void preflight_hdf5_input(const std::string& path, PreflightScope scope, const PreflightLimits& limits) {
-  struct stat st {};
-  const std::int64_t file_bytes = ::stat(path.c_str(), &st) == 0 ? static_cast<std::int64_t>(st.st_size) : 0;
-  const double deadline = limits.deadline_seconds > 0 ? limits.deadline_seconds
-                                                      : preflight_deadline_seconds(file_bytes) * preflight_deadline_scale();
-  const std::int64_t budget = limits.memory_bytes > 0 ? limits.memory_bytes : preflight_memory_bytes(file_bytes);
+namespace {
+
+// one child for all of inputs (preflight_hdf5_input is the case of one)
+void preflight_files(const std::vector<PreflightInput>& inputs, const PreflightLimits& limits) {
+  if (inputs.empty()) return;
+  double deadline = 0.0;
+  std::int64_t budget = 0;
+  for (const PreflightInput& input : inputs) {
+    struct stat st {};
+    const std::int64_t file_bytes = ::stat(input.path.c_str(), &st) == 0 ? static_cast<std::int64_t>(st.st_size) : 0;
+    deadline += preflight_deadline_seconds(file_bytes);
+    budget += preflight_memory_bytes(file_bytes);
+  }
+  deadline = limits.deadline_seconds > 0 ? limits.deadline_seconds : deadline * preflight_deadline_scale();
+  if (limits.memory_bytes > 0) budget = limits.memory_bytes;
   const std::int64_t address_limit = DECLASH_SANITIZED ? 0 : mapped_bytes() + budget;
+  // which input the child is reading: a word of memory the fork shares with this process
+  const std::string& first = inputs.front().path;
+  void* shared = ::mmap(nullptr, sizeof(std::uint32_t), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED)
+    throw std::runtime_error(first + ": cannot start the preflight process (mmap: " + std::strerror(errno) + ")");
+  const std::unique_ptr<void, void (*)(void*)> unmap(shared, [](void* p) { ::munmap(p, sizeof(std::uint32_t)); });
+  auto* reading = static_cast<volatile std::uint32_t*>(shared);
+  *reading = 0;
 
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0)
-    throw std::runtime_error(path + ": cannot start the preflight process (pipe: " + std::strerror(errno) + ")");
+    throw std::runtime_error(first + ": cannot start the preflight process (pipe: " + std::strerror(errno) + ")");
   Fd report_in(pipe_fds[0]), report_out(pipe_fds[1]);
   const Fd child_stderr(::memfd_create("declash-preflight-stderr", MFD_CLOEXEC));
   if (child_stderr.get() < 0)
-    throw std::runtime_error(path + ": cannot start the preflight process (memfd: " + std::strerror(errno) + ")");
+    throw std::runtime_error(first + ": cannot start the preflight process (memfd: " + std::strerror(errno) + ")");
 
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(path + ": cannot start the preflight process (fork: " + std::strerror(errno) + ")");
-  if (pid == 0) run_child(path, scope, report_out.get(), child_stderr.get(), parent, address_limit);
+  if (pid < 0) throw std::runtime_error(first + ": cannot start the preflight process (fork: " + std::strerror(errno) + ")");
+  if (pid == 0) run_child(inputs, reading, report_out.get(), child_stderr.get(), parent, address_limit);
   report_out.reset();
 
   std::string bytes;
   const bool answered = read_report(report_in.get(), deadline, bytes);
   if (!answered) ::kill(pid, SIGKILL);
   const int status = wait_for(pid);
+  const std::string& path = inputs[std::min<std::size_t>(*reading, inputs.size() - 1)].path;
 
   if (!answered) {
     char seconds[32];
@@ -287,5 +312,13 @@ void preflight_hdf5_input(const std::string& path, PreflightScope scope, const P
   }
   throw std::runtime_error(path + ": the preflight process sent an unknown report");
 }
+
+}  // namespace
+
+void preflight_hdf5_input(const std::string& path, PreflightScope scope, const PreflightLimits& limits) {
+  preflight_files({{path, scope}}, limits);
+}
+
+void preflight_hdf5_inputs(const std::vector<PreflightInput>& inputs) { preflight_files(inputs, {}); }
 
 }  // namespace declash::io

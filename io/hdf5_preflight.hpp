@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace declash::io {
 
@@ -34,8 +35,8 @@ enum class PreflightScope {
   reader,             // header and frames only (check, info, export, compare)
   reader_and_copies,  // also every object a derived file copies (repair, check --frames-out)
   statistics,         // /stats, /masks, skeleton and clips (io/stats_reader.hpp: the per-frame columns' chunk
-                      // indexes, not their data), and the frames if any, read as sampled_frames (report)
-  sampled_frames,     // header and a few frames read through libhdf5, no direct reader (report --original)
+                      // indexes, not their data), and the frames if any, read as reader (report)
+  sampled_frames,     // header and a few frames read through libhdf5, no direct reader
 };
 
 struct PreflightLimits {
@@ -59,5 +60,17 @@ std::int64_t preflight_memory_bytes(std::int64_t file_bytes);
 // Throws io::Error as described above; returns when the file is safe to open in this process.
 void preflight_hdf5_input(const std::string& path, PreflightScope scope = PreflightScope::reader,
                           const PreflightLimits& limits = {});
+
+struct PreflightInput {
+  std::string path;
+  PreflightScope scope = PreflightScope::reader;
+};
+
+// The same for several files in one child, one file after the other (one fork and one libhdf5 start
+// instead of one per file: the report's statistics file and its --original). The deadline and memory
+// budget are the sums of each file's defaults; an error or a failure names the file the child was reading
+// (the child marks it in memory shared with the caller before it opens it). Files after a failing one are
+// not read.
+void preflight_hdf5_inputs(const std::vector<PreflightInput>& inputs);
 
 }  // namespace declash::io

@@ -1,33 +1,16 @@
 #include "io/stats_reader.hpp"
 
 #include <hdf5.h>
-#include <sys/mman.h>
 
-#include <cstdlib>
-#include <new>
+#include <array>
 
+#include "io/direct_rotations.hpp"
 #include "io/hdf5_handle.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/hdf5_strings.hpp"
 #include "io/input_guard.hpp"
 
 namespace declash::io {
-
-void* allocate_column_bytes(std::size_t bytes) {
-  constexpr std::size_t kHuge = std::size_t{2} << 20;
-  if (bytes < kHuge) {
-    void* p = std::malloc(bytes > 0 ? bytes : 1);
-    if (p == nullptr) throw std::bad_alloc();
-    return p;
-  }
-  const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
-  void* p = std::aligned_alloc(kHuge, rounded);
-  if (p == nullptr) throw std::bad_alloc();
-  (void)::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: without it the column is just slower to touch
-  return p;
-}
-
-void free_column_bytes(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -55,33 +38,28 @@ class StatsFile {
     return extent(dataset.get(), object);
   }
 
-  template <class T, class Values = std::vector<T>>
-  Values column(const std::string& object, hid_t memory_type, H5T_class_t value_class, std::int64_t expected,
-                bool read = true) const {
-    if (!exists(object)) fail(object, "missing (a check --frames-out or repair output has it)");
-    const Handle dataset = open(object);
-    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(object), "no datatype");
-    const std::int64_t n = extent(dataset.get(), object);
-    if (H5Tget_class(type.get()) != value_class)
-      fail(object, std::string("expected ") + (value_class == H5T_FLOAT ? "a float" : "an integer") + " dataset");
-    if (expected >= 0 && n != expected)
-      fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
-    Values values;
-    if (!read) {  // the chunk index only: H5Dget_num_chunks parses every index node
-      // a clean libhdf5 failure here is left for the reading run to report, with its own message (as
-      // io/hdf5_metadata_walk.hpp does); only what libhdf5 does to the process matters in the preflight
-      hsize_t chunks = 0;
-      const Handle space(H5Dget_space(dataset.get())), plist(H5Dget_create_plist(dataset.get()));
-      if (space.valid() && plist.valid() && H5Pget_layout(plist.get()) == H5D_CHUNKED &&
-          H5Dget_num_chunks(dataset.get(), space.get(), &chunks) < 0)
-        (void)h5::error_stack();
-      return values;
-    }
-    values.resize(static_cast<std::size_t>(n));
-    if (n > 0)
+  template <class T>
+  std::vector<T> column(const std::string& object, hid_t memory_type, H5T_class_t value_class, std::int64_t expected) const {
+    const Handle dataset = checked(object, value_class, expected);
+    std::vector<T> values(static_cast<std::size_t>(extent(dataset.get(), object)));
+    if (!values.empty())
       h5::check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), ErrorKind::bad_data,
                 where(object), "cannot read");
     return values;
+  }
+
+  // a per-frame column's class and length, and (walk_index) its chunk index, but not its data
+  void frame_column_shape(const std::string& object, H5T_class_t value_class, std::int64_t expected, bool walk_index) const {
+    const Handle dataset = checked(object, value_class, expected);
+    if (!walk_index) return;
+    // H5Dget_num_chunks parses every index node; a clean libhdf5 failure here is left for the reading
+    // run to report, with its own message (as io/hdf5_metadata_walk.hpp does): only what libhdf5 does
+    // to the process matters in the preflight
+    hsize_t chunks = 0;
+    const Handle space(H5Dget_space(dataset.get())), plist(H5Dget_create_plist(dataset.get()));
+    if (space.valid() && plist.valid() && H5Pget_layout(plist.get()) == H5D_CHUNKED &&
+        H5Dget_num_chunks(dataset.get(), space.get(), &chunks) < 0)
+      (void)h5::error_stack();
   }
 
   std::vector<std::string> strings(const std::string& object, std::int64_t expected) const {
@@ -103,6 +81,32 @@ class StatsFile {
     h5::check(H5Aread(attribute.get(), H5T_NATIVE_LLONG, &value), ErrorKind::bad_data, where(object) + "@" + name,
               "cannot read");
     return value;
+  }
+
+  // the open dataset, checked for its class and (unless expected < 0) its length
+  Handle checked(const std::string& object, H5T_class_t value_class, std::int64_t expected) const {
+    if (!exists(object)) fail(object, "missing (a check --frames-out or repair output has it)");
+    Handle dataset = open(object);
+    const Handle type = h5::check_handle(H5Dget_type(dataset.get()), ErrorKind::bad_data, where(object), "no datatype");
+    const std::int64_t n = extent(dataset.get(), object);
+    if (H5Tget_class(type.get()) != value_class)
+      fail(object, std::string("expected ") + (value_class == H5T_FLOAT ? "a float" : "an integer") + " dataset");
+    if (expected >= 0 && n != expected)
+      fail(object, "expected " + std::to_string(expected) + " elements, got " + std::to_string(n));
+    return dataset;
+  }
+
+  // elements [begin, begin + count) of a one-dimensional dataset, as memory_type, into out
+  void read_range(hid_t dataset, const std::string& object, hid_t memory_type, std::int64_t begin, std::int64_t count,
+                  void* out) const {
+    const Handle file_space = h5::check_handle(H5Dget_space(dataset), ErrorKind::bad_data, where(object), "no dataspace");
+    const hsize_t start[1] = {static_cast<hsize_t>(begin)}, extent[1] = {static_cast<hsize_t>(count)};
+    const Handle memory_space = h5::check_handle(H5Screate_simple(1, extent, nullptr), ErrorKind::bad_data, where(object),
+                                                 "cannot create a dataspace");
+    h5::check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr), ErrorKind::bad_data,
+              where(object), "cannot select frames");
+    h5::check(H5Dread(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, out), ErrorKind::bad_data,
+              where(object), "cannot read");
   }
 
   [[noreturn]] void fail(const std::string& object, const std::string& what) const {
@@ -129,7 +133,73 @@ class StatsFile {
 
 }  // namespace
 
-StoredStats read_stored_stats(const std::string& path, bool frame_columns) {
+// A float column: read with pread (and libdeflate) by io::DirectRotations when it is stored so that this
+// gives what H5Dread gives (it proves so on the first and last frame), else through libhdf5.
+struct FloatColumn {
+  const char* name = nullptr;
+  Handle dataset;
+  std::unique_ptr<DirectRotations> direct;
+};
+
+struct FrameStatsReader::Impl {
+  explicit Impl(const std::string& p) : path(p), file(p) {}
+  std::string path;
+  StatsFile file;
+  std::int64_t frames = 0;
+  std::array<FloatColumn, 5> floats;  // energy before, after; penetration before, after; rotation change
+  Handle status;
+};
+
+FrameStatsReader::FrameStatsReader(const std::string& path, std::int64_t frames) {
+  const h5::LibraryScope library;
+  const ParsingInput parsing(path, true);
+  impl_ = std::make_unique<Impl>(path);
+  Impl& m = *impl_;
+  m.frames = frames;
+  const char* names[] = {"/stats/frames/energy_before", "/stats/frames/energy_after", "/stats/frames/penetration_before",
+                         "/stats/frames/penetration_after", "/stats/frames/rotation_change"};
+  for (std::size_t c = 0; c < m.floats.size(); ++c) {
+    FloatColumn& column = m.floats[c];
+    column.name = names[c];
+    column.dataset = m.file.checked(column.name, H5T_FLOAT, frames);
+    column.direct = DirectRotations::try_open(path, column.dataset.get(), column.name, frames, 1);
+  }
+  m.status = m.file.checked("/stats/frames/status", H5T_INTEGER, frames);
+}
+
+FrameStatsReader::~FrameStatsReader() {
+  const h5::LibraryScope library;  // the handles close inside libhdf5
+  impl_.reset();
+}
+
+void FrameStatsReader::read(std::int64_t begin, std::int64_t count, FrameStatsBlock& out) {
+  const h5::LibraryScope library;
+  const ParsingInput parsing(impl_->path, false);
+  const Impl& m = *impl_;
+  const auto n = static_cast<std::size_t>(count);
+  out.begin = begin;
+  out.count = count;
+  for (std::vector<float>* v : {&out.energy_before, &out.energy_after, &out.penetration_before, &out.penetration_after,
+                                &out.rotation_change})
+    v->resize(n);
+  out.status.resize(n);
+  if (count <= 0) return;
+  std::vector<float>* out_floats[] = {&out.energy_before, &out.energy_after, &out.penetration_before,
+                                      &out.penetration_after, &out.rotation_change};
+  for (std::size_t c = 0; c < m.floats.size(); ++c) {
+    const FloatColumn& column = m.floats[c];
+    if (column.direct) column.direct->read(begin, count, out_floats[c]->data());
+    else m.file.read_range(column.dataset.get(), column.name, H5T_NATIVE_FLOAT, begin, count, out_floats[c]->data());
+  }
+  m.file.read_range(m.status.get(), "/stats/frames/status", H5T_NATIVE_UINT8, begin, count, out.status.data());
+  for (std::size_t i = 0; i < n; ++i)
+    if (out.status[i] >= engine::kFrameStatusCount)
+      m.file.fail("/stats/frames/status", "frame " + std::to_string(begin + static_cast<std::int64_t>(i)) + ": status " +
+                                              std::to_string(out.status[i]) + " is not one of the " +
+                                              std::to_string(engine::kFrameStatusCount) + " statuses");
+}
+
+StoredStats read_stored_stats(const std::string& path, FrameColumns frame_columns) {
   StoredStats s;
   std::int64_t frames = 0;
   {
@@ -143,20 +213,12 @@ StoredStats read_stored_stats(const std::string& path, bool frame_columns) {
     auto floats = [&](const char* name, std::int64_t count) {
       return f.column<float>(name, H5T_NATIVE_FLOAT, H5T_FLOAT, count);
     };
-    auto frame_floats = [&](const char* name) {
-      return f.column<float, Column<float>>(name, H5T_NATIVE_FLOAT, H5T_FLOAT, n, frame_columns);
-    };
-    s.frames.energy_before = frame_floats("/stats/frames/energy_before");
-    s.frames.energy_after = frame_floats("/stats/frames/energy_after");
-    s.frames.penetration_before = frame_floats("/stats/frames/penetration_before");
-    s.frames.penetration_after = frame_floats("/stats/frames/penetration_after");
-    s.frames.rotation_change = frame_floats("/stats/frames/rotation_change");
-    s.frames.status = f.column<std::uint8_t, Column<std::uint8_t>>("/stats/frames/status", H5T_NATIVE_UINT8, H5T_INTEGER, n,
-                                                                  frame_columns);
-    for (std::size_t i = 0; i < s.frames.status.size(); ++i)
-      if (s.frames.status[i] >= engine::kFrameStatusCount)
-        f.fail("/stats/frames/status", "frame " + std::to_string(i) + ": status " + std::to_string(s.frames.status[i]) +
-                                           " is not one of the " + std::to_string(engine::kFrameStatusCount) + " statuses");
+    // the per-frame columns: their shapes here, their data block by block (FrameStatsReader)
+    const bool walk = frame_columns == FrameColumns::chunk_index;
+    for (const char* name : {"/stats/frames/energy_before", "/stats/frames/energy_after", "/stats/frames/penetration_before",
+                             "/stats/frames/penetration_after", "/stats/frames/rotation_change"})
+      f.frame_column_shape(name, H5T_FLOAT, n, walk);
+    f.frame_column_shape("/stats/frames/status", H5T_INTEGER, n, walk);
 
     const std::int64_t k = f.length("/clips/name");
     auto ints = [&](const std::string& name, std::int64_t count) {

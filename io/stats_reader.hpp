@@ -6,49 +6,14 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "engine/frame_stats.hpp"
 #include "engine/pipeline/motion.hpp"
 
 namespace declash::io {
-
-// Memory for a per-frame column that libhdf5 fills: never zeroed first, and a large one is advised
-// MADV_HUGEPAGE, because first-touching fresh 4 KiB pages costs more here than reading the column
-// (DESIGN §5: ~12 us per page, ~0.26 us per 4 KiB with huge pages).
-void* allocate_column_bytes(std::size_t bytes);
-void free_column_bytes(void* p, std::size_t bytes) noexcept;
-
-template <class T>
-struct ColumnAllocator {
-  using value_type = T;
-  ColumnAllocator() = default;
-  template <class U>
-  ColumnAllocator(const ColumnAllocator<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(allocate_column_bytes(n * sizeof(T))); }
-  void deallocate(T* p, std::size_t n) noexcept { free_column_bytes(p, n * sizeof(T)); }
-  template <class U>
-  void construct(U* p) noexcept {  // default-initialised: left as the allocation found it
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-  template <class U>
-  bool operator==(const ColumnAllocator<U>&) const noexcept { return true; }
-};
-template <class T>
-using Column = std::vector<T, ColumnAllocator<T>>;
-
-struct FrameStatsColumns {  // [N] each
-  Column<float> energy_before, energy_after;            // m^2
-  Column<float> penetration_before, penetration_after;  // deepest, m
-  Column<float> rotation_change;                        // rad
-  Column<std::uint8_t> status;                          // engine::FrameStatus values
-};
 
 struct ClipStatsColumns {  // [K] each
   std::vector<std::int64_t> frames, colliding_before, colliding_after;
@@ -69,16 +34,46 @@ struct PairStatsColumns {  // [P] each
 struct StoredStats {
   engine::MotionHeader header;  // skeleton and clips; num_frames = N of /stats/frames
   bool has_frames = false;      // false for a check --frames-out file (statistics only)
-  FrameStatsColumns frames;
   ClipStatsColumns clips;
   PairStatsColumns pairs;
   std::array<std::vector<std::string>, 3> masks;  // /masks/clean, /masks/repaired, /masks/unresolved
 };
 
+// The per-frame columns of /stats/frames for frames [begin, begin + count): one block of a stream, its
+// buffers reused from block to block, so that a report never holds (or first-touches) a whole column.
+struct FrameStatsBlock {
+  std::int64_t begin = 0, count = 0;
+  std::vector<float> energy_before, energy_after, penetration_before, penetration_after, rotation_change;
+  std::vector<std::uint8_t> status;
+};
+
+// Opens the six per-frame columns of a file read_stored_stats has validated (N = frames) and reads them
+// block by block, each through libhdf5 as one hyperslab per column.
+class FrameStatsReader {
+ public:
+  FrameStatsReader(const std::string& path, std::int64_t frames);
+  ~FrameStatsReader();
+  FrameStatsReader(const FrameStatsReader&) = delete;
+  FrameStatsReader& operator=(const FrameStatsReader&) = delete;
+  // Frames [begin, begin + count) into out (resized to count). Throws io::Error (bad data) naming the
+  // dataset on a read error, or the frame whose status is not a FrameStatus.
+  void read(std::int64_t begin, std::int64_t count, FrameStatsBlock& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// How read_stored_stats treats the six per-frame columns of /stats/frames (their data is read with
+// FrameStatsReader, block by block).
+enum class FrameColumns {
+  shape_only,   // each checked for its class and length N
+  chunk_index,  // also each one's chunk index walked (H5Dget_num_chunks parses every index node): what the
+                // preflight child parses before the report reads them
+};
+
 // Everything above from the file at path. Throws io::Error (bad_data) naming the dataset when a column
 // is missing or has the wrong class or length; missing_input when the file cannot be read.
-// frame_columns = false: the per-frame columns are checked (class, length) and their chunk indexes
-// walked, but not read (left empty): what the preflight child parses before the report reads them.
-StoredStats read_stored_stats(const std::string& path, bool frame_columns = true);
+StoredStats read_stored_stats(const std::string& path, FrameColumns frame_columns);
 
 }  // namespace declash::io

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <span>
 
 #include "engine/motion_metrics.hpp"
 #include "engine/params.hpp"
@@ -15,6 +16,7 @@
 #include "io/provenance.hpp"
 #include "io/shortest_decimal.hpp"
 #include "io/stats_reader.hpp"
+#include "report/envelope.hpp"
 #include "report/text_format.hpp"
 
 namespace declash::report {
@@ -28,8 +30,121 @@ constexpr double kDegrees = 180.0 / 3.14159265358979323846;
 
 std::size_t at(std::int64_t i) { return static_cast<std::size_t>(i); }
 
+// a changed stretch: a run of moved frames in one clip, with 2 frames of context each side
+struct Stretch {
+  int clip;
+  std::int64_t begin, end;
+};
+
+// the frames colliding before (penetration before > 0), in frame order, with what the page shows of each
+struct CollidingFrames {
+  std::vector<std::int64_t> frame;
+  std::vector<float> before, after;  // deepest penetration, m
+  std::vector<std::uint8_t> status;
+};
+
+// What the page needs of the six per-frame columns, gathered in one pass that streams them block by
+// block (io::FrameStatsReader): no column is held whole, so a 10 M-frame file costs no 210 MB of fresh
+// memory to zero and fill.
+struct FramePass {
+  std::int64_t within_0p1 = 0, within_1 = 0, zero = 0;  // of the frames colliding before (E > 0), after
+  std::vector<EnvelopeBuilder> before, after;             // per clip: penetration timelines
+  std::vector<StatusMaskBuilder> status;
+  std::vector<std::int64_t> deepest;                       // per clip: its first deepest frame before, from its start
+  std::vector<std::vector<Stretch>> stretches;             // per clip, in frame order
+  CollidingFrames colliding;
+  std::vector<std::vector<double>> rotation_change = std::vector<std::vector<double>>(3);  // degrees, by series
+  double largest_rotation_change = 0.0;
+};
+
+bool moved(FrameStatus s, float rotation_change) {
+  return rotation_change > 0.0f || s == FrameStatus::repaired || s == FrameStatus::reduced || s == FrameStatus::smoothed;
+}
+
+constexpr std::int64_t kBlockFrames = 64 * 1024;  // a multiple of the writer's 1,024-frame chunks
+
+FramePass stream_frames(const std::string& path, const engine::MotionHeader& header, int buckets) {
+  const std::int64_t frames = header.num_frames;
+  const std::size_t clips = header.clips.size();
+  FramePass p;
+  p.deepest.assign(clips, 0);
+  p.stretches.resize(clips);
+  for (const engine::ClipInfo& c : header.clips) {
+    p.before.emplace_back(c.length, buckets);
+    p.after.emplace_back(c.length, buckets);
+    p.status.emplace_back(c.length, buckets);
+  }
+  // the clips in frame order (they do not overlap: io/hdf5_reader.cpp checks), empty ones left out
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < clips; ++k)
+    if (header.clips[k].length > 0) order.push_back(k);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return header.clips[a].start < header.clips[b].start; });
+  std::vector<float> deepest_value(clips, 0.0f);
+  std::vector<std::int64_t> run_start(clips, -1);  // the open run of moved frames of each clip, or -1
+
+  io::FrameStatsReader reader(path, frames);
+  io::FrameStatsBlock b;
+  std::size_t next = 0;  // the first clip in order that has not ended before this block
+  for (std::int64_t begin = 0; begin < frames; begin += kBlockFrames) {
+    const std::int64_t count = std::min(kBlockFrames, frames - begin);
+    reader.read(begin, count, b);
+    // every frame: the headline's counts, the deepest-frame candidates, the rotation change
+    for (std::size_t i = 0; i < at(count); ++i) {
+      const std::int64_t f = begin + static_cast<std::int64_t>(i);
+      if (b.energy_before[i] > 0.0f) {  // run_pipeline's rule for "colliding before"
+        p.within_0p1 += b.penetration_after[i] <= 1e-4f;
+        p.within_1 += b.penetration_after[i] <= 1e-3f;
+        p.zero += b.energy_after[i] == 0.0f;
+      }
+      if (b.penetration_before[i] > 0.0f) {
+        p.colliding.frame.push_back(f);
+        p.colliding.before.push_back(b.penetration_before[i]);
+        p.colliding.after.push_back(b.penetration_after[i]);
+        p.colliding.status.push_back(b.status[i]);
+      }
+      const auto st = static_cast<FrameStatus>(b.status[i]);
+      if (moved(st, b.rotation_change[i])) {
+        const double degrees = static_cast<double>(b.rotation_change[i]) * kDegrees;
+        p.rotation_change[st == FrameStatus::smoothed ? 1 : st == FrameStatus::repaired ? 0 : 2].push_back(degrees);
+        p.largest_rotation_change = std::max(p.largest_rotation_change, degrees);
+      }
+    }
+    // each clip's part of the block: timelines, its deepest frame, its runs of moved frames
+    for (std::size_t o = next; o < order.size(); ++o) {
+      const std::size_t k = order[o];
+      const engine::ClipInfo& c = header.clips[k];
+      const std::int64_t from = std::max(begin, c.start), to = std::min(begin + count, c.start + c.length);
+      if (from >= begin + count) break;
+      const std::size_t i0 = at(from - begin), n = at(to - from);
+      p.before[k].add(std::span<const float>(b.penetration_before.data() + i0, n));
+      p.after[k].add(std::span<const float>(b.penetration_after.data() + i0, n));
+      p.status[k].add(std::span<const std::uint8_t>(b.status.data() + i0, n));
+      for (std::int64_t f = from; f < to; ++f) {
+        const std::size_t i = at(f - begin);
+        // std::max_element's pick: the first of the largest
+        if (f == c.start || deepest_value[k] < b.penetration_before[i]) {
+          deepest_value[k] = b.penetration_before[i];
+          p.deepest[k] = f - c.start;
+        }
+        if (moved(static_cast<FrameStatus>(b.status[i]), b.rotation_change[i])) {
+          if (run_start[k] < 0) run_start[k] = f;
+        } else if (run_start[k] >= 0) {
+          p.stretches[k].push_back({static_cast<int>(k), std::max(c.start, run_start[k] - 2), std::min(c.start + c.length, f + 2)});
+          run_start[k] = -1;
+        }
+      }
+      if (to == c.start + c.length) {  // the clip ends in this block
+        if (run_start[k] >= 0) p.stretches[k].push_back({static_cast<int>(k), std::max(c.start, run_start[k] - 2), to});
+        run_start[k] = -1;
+        if (o == next) ++next;
+      }
+    }
+  }
+  return p;
+}
+
 // the JSON summary's headline numbers (cli/report.cpp, format_json_summary), from /stats
-void add_headline(ReportModel& m, const io::StoredStats& s, const io::Provenance& provenance) {
+void add_headline(ReportModel& m, const io::StoredStats& s, const io::Provenance& provenance, const FramePass& pass) {
   auto add = [&](const char* key, const char* label, const std::string& text, const std::string& value) {
     m.headline.push_back({key, label, text, value});
   };
@@ -50,14 +165,7 @@ void add_headline(ReportModel& m, const io::StoredStats& s, const io::Provenance
     deepest_before = std::max(deepest_before, s.clips.max_penetration_before[k]);
     deepest_after = std::max(deepest_after, s.clips.max_penetration_after[k]);
   }
-  // of the frames colliding before: how many end within 0.1 mm, 1 mm, at E = 0 (run_pipeline's rule)
-  std::int64_t within_0p1 = 0, within_1 = 0, zero = 0;
-  for (std::size_t f = 0; f < s.frames.status.size(); ++f) {
-    if (!(s.frames.energy_before[f] > 0.0f)) continue;
-    within_0p1 += s.frames.penetration_after[f] <= 1e-4f;
-    within_1 += s.frames.penetration_after[f] <= 1e-3f;
-    zero += s.frames.energy_after[f] == 0.0f;
-  }
+  const std::int64_t within_0p1 = pass.within_0p1, within_1 = pass.within_1, zero = pass.zero;
   m.frames = frames;
   m.colliding_before = before;
   const bool r = m.repaired;
@@ -163,10 +271,12 @@ Pose pose_of(const engine::Skeleton& skel, const engine::Params& params, const f
   return pose;
 }
 
-// reads single frames (sorted requests reuse libhdf5's chunk cache)
+// reads single frames and short stretches through the direct reader where the file allows it: on a
+// deflated file each sampled frame costs its chunk's inflate, faster in libdeflate than in libhdf5's zlib
+// (report --original on a 1 M-frame gzip file: 0.75 -> 0.47 s of CPU, perf/RESULTS.md)
 class FrameReader {
  public:
-  explicit FrameReader(const std::string& path) : reader_(std::make_unique<io::Hdf5Reader>(path, false)) {}
+  explicit FrameReader(const std::string& path) : reader_(std::make_unique<io::Hdf5Reader>(path, true)) {}
   const engine::MotionHeader& header() const { return reader_->header(); }
   const float* rotations(std::int64_t frame) {
     reader_->read(frame, 1, block_);
@@ -206,32 +316,31 @@ void check_same_motion(const engine::MotionHeader& file, const engine::MotionHea
                         std::to_string(file.clips.size()) + ")");
 }
 
-// deepest frames, deepest first: one per colliding stretch (a run of colliding frames) first, then at most
-// one per 30 frames, then any, so that one long collision does not fill the page
-std::vector<std::int64_t> pick_deepest(const io::FrameStatsColumns& f, int wanted) {
-  std::vector<std::int64_t> colliding, run;  // run: which stretch each colliding frame belongs to
-  for (std::size_t i = 0; i < f.status.size(); ++i)
-    if (f.penetration_before[i] > 0.0f) {
-      const bool joins = !colliding.empty() && colliding.back() == static_cast<std::int64_t>(i) - 1;
-      run.push_back(joins ? run.back() : static_cast<std::int64_t>(run.size()));
-      colliding.push_back(static_cast<std::int64_t>(i));
-    }
+// deepest frames, deepest first, as indices into c: one per colliding stretch (a run of colliding
+// frames) first, then at most one per 30 frames, then any, so that one long collision does not fill the page
+std::vector<std::size_t> pick_deepest(const CollidingFrames& c, int wanted) {
+  const std::vector<std::int64_t>& colliding = c.frame;
+  std::vector<std::int64_t> run;  // which stretch each colliding frame belongs to
+  run.reserve(colliding.size());
+  for (std::size_t i = 0; i < colliding.size(); ++i) {
+    const bool joins = i > 0 && colliding[i - 1] == colliding[i] - 1;
+    run.push_back(joins ? run.back() : static_cast<std::int64_t>(run.size()));
+  }
   auto deeper = [&](std::size_t a, std::size_t b) {
-    const float pa = f.penetration_before[at(colliding[a])], pb = f.penetration_before[at(colliding[b])];
+    const float pa = c.before[a], pb = c.before[b];
     return pa != pb ? pa > pb : a < b;
   };
   // the first pass picks the first frame of each stretch in depth order, which is the stretch's own
   // deepest: with enough stretches that is all, and only the stretches' deepest frames need sorting
   // (not every colliding frame: a million of them in a 10 M-frame file)
   std::vector<std::size_t> best;  // per stretch, its deepest colliding frame (index into colliding)
-  for (std::size_t c = 0; c < colliding.size(); ++c)
-    if (c == 0 || run[c] != run[c - 1]) best.push_back(c);
-    else if (deeper(c, best.back())) best.back() = c;
+  for (std::size_t i = 0; i < colliding.size(); ++i)
+    if (i == 0 || run[i] != run[i - 1]) best.push_back(i);
+    else if (deeper(i, best.back())) best.back() = i;
   if (wanted >= 0 && best.size() >= static_cast<std::size_t>(wanted)) {
     std::partial_sort(best.begin(), best.begin() + wanted, best.end(), deeper);
-    std::vector<std::int64_t> frames;
-    for (int i = 0; i < wanted; ++i) frames.push_back(colliding[best[static_cast<std::size_t>(i)]]);
-    return frames;
+    best.resize(static_cast<std::size_t>(wanted));
+    return best;
   }
   std::vector<std::size_t> order(colliding.size());
   std::iota(order.begin(), order.end(), 0);
@@ -239,18 +348,16 @@ std::vector<std::int64_t> pick_deepest(const io::FrameStatsColumns& f, int wante
   std::vector<std::size_t> picked;
   for (const std::int64_t spacing : {std::int64_t{-1}, std::int64_t{30}, std::int64_t{1}}) {
     for (std::size_t i = 0; i < order.size() && static_cast<int>(picked.size()) < wanted; ++i) {
-      const std::size_t c = order[i];
-      const bool near = std::any_of(picked.begin(), picked.end(), [&](std::size_t p) {
-        return spacing < 0 ? run[p] == run[c] : std::llabs(colliding[p] - colliding[c]) < spacing;
+      const std::size_t k = order[i];
+      const bool near = std::any_of(picked.begin(), picked.end(), [&](std::size_t q) {
+        return spacing < 0 ? run[q] == run[k] : std::llabs(colliding[q] - colliding[k]) < spacing;
       });
-      if (!near) picked.push_back(c);
+      if (!near) picked.push_back(k);
     }
     if (static_cast<int>(picked.size()) >= wanted) break;
   }
   std::sort(picked.begin(), picked.end(), deeper);
-  std::vector<std::int64_t> frames;
-  for (const std::size_t p : picked) frames.push_back(colliding[p]);
-  return frames;
+  return picked;
 }
 
 Histogram histogram(const std::vector<std::vector<double>>& series, const std::vector<std::string>& names, double lo,
@@ -280,25 +387,21 @@ double nice_ceiling(double value) {
   return 10.0 * power;
 }
 
-bool moved(const io::FrameStatsColumns& f, std::size_t i) {
-  const auto s = static_cast<FrameStatus>(f.status[i]);
-  return f.rotation_change[i] > 0.0f || s == FrameStatus::repaired || s == FrameStatus::reduced || s == FrameStatus::smoothed;
-}
-
 }  // namespace
 
 ReportModel gather_report(const GatherOptions& o) {
   ReportModel m;
   m.file = o.file;
   m.original = o.original;
-  const io::StoredStats s = io::read_stored_stats(o.file);
+  const io::StoredStats s = io::read_stored_stats(o.file, io::FrameColumns::shape_only);
   const io::Provenance provenance = io::read_provenance(o.file);
+  const FramePass pass = stream_frames(o.file, s.header, o.timeline_buckets);
   engine::Params params;
   (void)io::apply_provenance_params(provenance, params);
   m.command = provenance.command();
   m.repaired = provenance.is_repair() || m.command == "repair";
   for (const io::ProvenanceAttribute& a : provenance.attributes) m.provenance.emplace_back(a.name, a.text);
-  add_headline(m, s, provenance);
+  add_headline(m, s, provenance, pass);
 
   const engine::MotionHeader& header = s.header;
   const engine::Skeleton base = engine::build_skeleton(header.skeleton, params);
@@ -360,32 +463,29 @@ ReportModel gather_report(const GatherOptions& o) {
     static const char* kMasks[] = {"clean", "repaired", "unresolved"};
     for (std::size_t mask = 0; mask < 3; ++mask)
       if (std::find(s.masks[mask].begin(), s.masks[mask].end(), c.name) != s.masks[mask].end()) row.mask = kMasks[mask];
-    const std::span<const float> pen_before(s.frames.penetration_before.data() + c.start, at(c.length));
-    const std::span<const float> pen_after(s.frames.penetration_after.data() + c.start, at(c.length));
     if (c.length > 0) {
-      row.before = min_max_envelope(pen_before, o.timeline_buckets);
-      if (m.repaired) row.after = min_max_envelope(pen_after, o.timeline_buckets);
-      row.status_mask = status_masks(std::span<const std::uint8_t>(s.frames.status.data() + c.start, at(c.length)),
-                                     o.timeline_buckets);
+      row.before = pass.before[k].envelope();
+      if (m.repaired) row.after = pass.after[k].envelope();
+      row.status_mask = pass.status[k].masks();
     }
     // the worst pair: the deepest pair of the clip's deepest frame
     if (before_frames && row.colliding_before > 0) {
-      const auto deepest = std::max_element(pen_before.begin(), pen_before.end()) - pen_before.begin();
-      const Pose pose = pose_of(clip_skeletons[k], params, before_frames->rotations(c.start + deepest));
+      const Pose pose = pose_of(clip_skeletons[k], params, before_frames->rotations(c.start + pass.deepest[k]));
       if (pose.deepest_pair >= 0) row.worst_pair = s.pairs.name[at(pose.deepest_pair)];
     }
     m.clips.push_back(std::move(row));
   }
 
   // the deepest frames, before and after
-  for (const std::int64_t f : pick_deepest(s.frames, o.deepest_frames)) {
+  for (const std::size_t i : pick_deepest(pass.colliding, o.deepest_frames)) {
+    const std::int64_t f = pass.colliding.frame[i];
     DeepFrame d;
     d.frame = f;
     d.clip = clip_of(header, f);
     d.frame_in_clip = d.clip < 0 ? f : f - header.clips[at(d.clip)].start;
-    d.penetration_before = s.frames.penetration_before[at(f)];
-    d.penetration_after = s.frames.penetration_after[at(f)];
-    d.status = s.frames.status[at(f)];
+    d.penetration_before = pass.colliding.before[i];
+    d.penetration_after = pass.colliding.after[i];
+    d.status = pass.colliding.status[i];
     const engine::Skeleton& skel = skeleton_for(d.clip, base, clip_skeletons);
     if (before_frames) d.before = pose_of(skel, params, before_frames->rotations(f));
     if (after_frames) d.after = pose_of(skel, params, after_frames->rotations(f));
@@ -393,34 +493,15 @@ ReportModel gather_report(const GatherOptions& o) {
   }
 
   // joint rotation change of the frames the run moved (degrees), repaired and smoothed apart
-  if (m.repaired) {
-    std::vector<std::vector<double>> series(3);
-    double largest = 0.0;
-    for (std::size_t i = 0; i < s.frames.status.size(); ++i) {
-      if (!moved(s.frames, i)) continue;
-      const double degrees = static_cast<double>(s.frames.rotation_change[i]) * kDegrees;
-      const auto st = static_cast<FrameStatus>(s.frames.status[i]);
-      series[st == FrameStatus::smoothed ? 1 : st == FrameStatus::repaired ? 0 : 2].push_back(degrees);
-      largest = std::max(largest, degrees);
-    }
-    m.rotation_change = histogram(series, {"repaired", "smoothed", "reduced or unchanged"}, 0.0, nice_ceiling(largest), 40);
-  }
+  if (m.repaired)
+    m.rotation_change = histogram(pass.rotation_change, {"repaired", "smoothed", "reduced or unchanged"}, 0.0,
+                                  nice_ceiling(pass.largest_rotation_change), 40);
 
   // jitter added over changed stretches (runs of moved frames in one clip, 2 frames of context each side),
   // with compare's metric (engine::compare_motion), on an even sample of the stretches
   if (m.repaired && before_frames && after_frames) {
-    struct Stretch { int clip; std::int64_t begin, end; };
-    std::vector<Stretch> stretches;
-    for (std::size_t k = 0; k < header.clips.size(); ++k) {
-      const engine::ClipInfo& c = header.clips[k];
-      for (std::int64_t f = c.start; f < c.start + c.length;) {
-        if (!moved(s.frames, at(f))) { ++f; continue; }
-        std::int64_t e = f;
-        while (e < c.start + c.length && moved(s.frames, at(e))) ++e;
-        stretches.push_back({static_cast<int>(k), std::max(c.start, f - 2), std::min(c.start + c.length, e + 2)});
-        f = e;
-      }
-    }
+    std::vector<Stretch> stretches;  // by clip, then frame
+    for (const std::vector<Stretch>& of_clip : pass.stretches) stretches.insert(stretches.end(), of_clip.begin(), of_clip.end());
     m.jitter_stretches_total = static_cast<std::int64_t>(stretches.size());
     const std::size_t samples = std::min<std::size_t>(stretches.size(), static_cast<std::size_t>(std::max(o.jitter_samples, 0)));
     std::vector<double> added;

@@ -67,7 +67,7 @@ class File {
       } catch (const io::Error&) {
         throw motion_error;  // neither: the motion reader's message says what is wrong
       }
-      stats_header_ = io::read_stored_stats(path, false).header;  // the header only
+      stats_header_ = io::read_stored_stats(path, io::FrameColumns::chunk_index).header;  // the header only
       if (stats_header_->num_frames >= 0) return;
     }
     reader_ = std::make_unique<io::Hdf5Reader>(path);

@@ -120,6 +120,35 @@ TEST_F(Hdf5Preflight, CrashingChildIsCorruptFileAndTheCallerLivesOn) {
   EXPECT_NO_THROW(io::Hdf5Reader reader(valid_));
 }
 
+// several files in one child (the report's statistics file and its --original): a failure names the file
+// the child was reading, whichever place it has; a refused file gives the reader's own error
+TEST_F(Hdf5Preflight, OneChildForSeveralFilesBlamesTheFileItWasReading) {
+  const std::string aborting =
+      (fs::path(DECLASH_SOURCE_DIR) / "tests/fuzz/regressions/hdf5/heap-corruption-abort.h5").string();
+  const std::string no_order = edited_copy("no-order-2.h5");
+  H5Edit(no_order).remove_root_attribute("quat_order");
+  using io::PreflightScope;
+  EXPECT_NO_THROW(io::preflight_hdf5_inputs({{valid_, PreflightScope::reader}, {valid_, PreflightScope::sampled_frames}}));
+  for (const bool second : {false, true}) {
+    SCOPED_TRACE(second ? "the aborting file second" : "the aborting file first");
+    std::vector<io::PreflightInput> inputs{{valid_, PreflightScope::reader}, {aborting, PreflightScope::reader}};
+    if (!second) std::swap(inputs[0], inputs[1]);
+    const Caught c = catch_error([&] { io::preflight_hdf5_inputs(inputs); });
+    ASSERT_TRUE(c.thrown);
+    EXPECT_EQ(c.kind, io::ErrorKind::bad_data);
+    // glibc notices libhdf5's heap overflow (an abort: "corrupt: the HDF5 library failed ...") on most
+    // runs, not all (then the reader's own refusal): either way the message starts with that file
+    EXPECT_EQ(c.message.rfind(aborting + ":", 0), 0u) << c.message;
+  }
+  const Caught reference = catch_error([&] { io::Hdf5Reader reader(no_order); });
+  ASSERT_TRUE(reference.thrown);
+  const Caught c = catch_error(
+      [&] { io::preflight_hdf5_inputs({{valid_, PreflightScope::reader}, {no_order, PreflightScope::sampled_frames}}); });
+  ASSERT_TRUE(c.thrown);
+  EXPECT_EQ(c.kind, reference.kind);
+  EXPECT_EQ(c.message, reference.message);
+}
+
 TEST_F(Hdf5Preflight, HangingChildIsKilledAtTheDeadline) {
   io::input_guard_state().preflight_fault.store(hang_now);
   io::PreflightLimits limits;

@@ -50,5 +50,38 @@ TEST(Envelope, BucketsPartitionTheFramesAndKeepEachExtreme) {
   }
 }
 
+// the streamed builders, fed pieces of random length (one frame to a whole clip), give the same buckets
+TEST(Envelope, BuildersFedInPiecesEqualTheWholeSeries) {
+  std::mt19937 rng(23);
+  for (const int n : {1, 2, 239, 240, 241, 4801, 70000}) {
+    for (const int buckets : {1, 3, 240}) {
+      SCOPED_TRACE(testing::Message() << "n " << n << ", buckets " << buckets);
+      std::vector<float> values(static_cast<std::size_t>(n));
+      std::vector<std::uint8_t> status(values.size());
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        values[i] = std::uniform_real_distribution<float>(-1.0f, 1.0f)(rng);
+        status[i] = static_cast<std::uint8_t>(rng() % 6);
+      }
+      EnvelopeBuilder envelope(n, buckets);
+      StatusMaskBuilder masks(n, buckets);
+      for (std::size_t at = 0; at < values.size();) {
+        const std::size_t piece = std::min<std::size_t>(values.size() - at, 1 + rng() % 5000);
+        envelope.add(std::span<const float>(values.data() + at, piece));
+        masks.add(std::span<const std::uint8_t>(status.data() + at, piece));
+        at += piece;
+      }
+      const std::vector<EnvelopeBucket> whole = min_max_envelope(values, buckets);
+      ASSERT_EQ(envelope.envelope().size(), whole.size());
+      for (std::size_t b = 0; b < whole.size(); ++b) {
+        EXPECT_EQ(envelope.envelope()[b].first, whole[b].first);
+        EXPECT_EQ(envelope.envelope()[b].end, whole[b].end);
+        EXPECT_EQ(envelope.envelope()[b].min, whole[b].min);
+        EXPECT_EQ(envelope.envelope()[b].max, whole[b].max);
+      }
+      EXPECT_EQ(masks.masks(), status_masks(status, buckets));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace declash::report
