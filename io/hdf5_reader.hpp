@@ -34,8 +34,8 @@ struct FrameLayout {
 class Hdf5Reader final : public engine::FrameSource {
  public:
   explicit Hdf5Reader(const std::string& path);
-  // direct_rotations = false: never the direct reader (whose chunk lookups cost more than a few sampled
-  // frames read through libhdf5; the report reads such samples)
+  // direct_rotations = false: never the direct reader (whose chunk lookups can cost more than a few
+  // sampled frames of an uncompressed file read through libhdf5)
   Hdf5Reader(const std::string& path, bool direct_rotations);
   ~Hdf5Reader() override;
   Hdf5Reader(const Hdf5Reader&) = delete;
