@@ -41,14 +41,17 @@ struct StoredStats {
 
 // The per-frame columns of /stats/frames for frames [begin, begin + count): one block of a stream, its
 // buffers reused from block to block, so that a report never holds (or first-touches) a whole column.
-struct FrameStatsBlock {
+struct FrameStatsBlock {  // [count] each
   std::int64_t begin = 0, count = 0;
-  std::vector<float> energy_before, energy_after, penetration_before, penetration_after, rotation_change;
-  std::vector<std::uint8_t> status;
+  std::vector<float> energy_before, energy_after;            // m^2
+  std::vector<float> penetration_before, penetration_after;  // deepest, m
+  std::vector<float> rotation_change;                        // rad
+  std::vector<std::uint8_t> status;                          // engine::FrameStatus values (checked)
 };
 
 // Opens the six per-frame columns of a file read_stored_stats has validated (N = frames) and reads them
-// block by block, each through libhdf5 as one hyperslab per column.
+// block by block: the float columns with io::DirectRotations (pread, libdeflate) where it proves it reads
+// what H5Dread would, the others as one libhdf5 hyperslab per column.
 class FrameStatsReader {
  public:
   FrameStatsReader(const std::string& path, std::int64_t frames);
