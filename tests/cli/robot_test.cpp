@@ -306,8 +306,9 @@ TEST(RobotMotion, BallJointsAreDrivenIntoCollisionAndStayInTheirCones) {
     ASSERT_EQ(run_declash_binary({"check", out, "--json", json, "-q"}).exit_code, 0);
     colliding[driven] = json_field(read_text(json), "colliding_frames_before");
   }
-  // the windows drove the balls: many more colliding frames than the calm swing alone has
-  EXPECT_GT(colliding[1], colliding[0] + 100.0) << colliding[0] << " / " << colliding[1];
+  // the windows drove the balls: many more colliding frames than the calm swing alone has (136 against 0
+  // on x86-64, 72 against 0 on aarch64, whose libm's last bits steer the generator's descent elsewhere)
+  EXPECT_GT(colliding[1], colliding[0] + 30.0) << colliding[0] << " / " << colliding[1];
   for (const std::string method : {"seed", "separate"}) {
     SCOPED_TRACE(method);
     const std::string out = dir.file("r_" + method + ".h5");
