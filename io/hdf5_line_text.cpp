@@ -22,8 +22,8 @@ std::string deflate_chunk(std::string_view text, std::size_t begin, std::size_t 
   std::string padded;
   std::string_view in = text.substr(begin, chunk);
   if (in.size() < chunk) {
-    padded.assign(chunk, '\0');
-    std::copy(in.begin(), in.end(), padded.begin());
+    padded.assign(in);
+    padded.resize(chunk, '\0');
     in = padded;
   }
   uLongf size = compressBound(static_cast<uLong>(in.size()));

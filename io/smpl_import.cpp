@@ -1,6 +1,7 @@
 #include "io/smpl_import.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -60,26 +61,19 @@ NpyHeader float_matrix(const NpzReader& npz, int member, int width, std::int64_t
   return h;
 }
 
-bool host_little_endian() {
-  const std::uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
-
 // element i of a C-order float array as a double; the common case (float64 in the host's order) loads
 // directly, the others go through npy_float_at (the same value either way)
 struct FloatColumn {
-  const char* data;
   const std::string* bytes;
   const NpyHeader* header;
   bool native_f8;
   FloatColumn(const std::string& c_order, const NpyHeader& h)
-      : data(c_order.data()), bytes(&c_order), header(&h), native_f8(h.item_size == 8 && h.big_endian != host_little_endian()) {}
+      : bytes(&c_order), header(&h),
+        native_f8(h.item_size == 8 && h.big_endian == (std::endian::native == std::endian::big)) {}
   double operator[](std::size_t i) const {
     if (native_f8) {
       double v;
-      std::memcpy(&v, data + 8 * i, 8);
+      std::memcpy(&v, bytes->data() + 8 * i, 8);
       return v;
     }
     return npy_float_at(*bytes, *header, i);
