@@ -109,7 +109,8 @@ void run_robot(PairsOptions& o) {
     if (engine::ball_has_cone(d))
       std::snprintf(range, sizeof(range), " up to %.4g rad", double(d.upper));
     else if (d.limited())
-      std::snprintf(range, sizeof(range), " [%.4g, %.4g]", double(d.lower), double(d.upper));
+      std::snprintf(range, sizeof(range), " [%.4g, %.4g] %s", double(d.lower), double(d.upper),
+                    d.type == engine::DofType::slide ? "m" : "rad");
     out << (c % 3 == 0 ? "\n    " : "  ") << robot.coordinate_joint[c] << " (" << engine::dof_type_name(d.type) << range << ")";
   }
   out << "\n";

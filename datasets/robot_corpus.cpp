@@ -38,7 +38,8 @@ struct Model {
   int coordinates = 0;
 };
 
-// world joint positions of a pose (double; the engine's FK: x_j = x_p + R_p offset_j, R_j = R_p local_j)
+// world joint positions of a pose (double; the engine's FK: x_j = x_p + R_p offset_j, R_j = R_p local_j, and
+// a slide's child moved by its position along its axis, x_j = x_p + R_p (offset_j + s F axis))
 void forward(const Model& m, const Quat& root, const Vec& root_pos, const std::vector<double>& coords, std::vector<Vec>& x) {
   const std::size_t J = m.spec.joint_parent.size();
   std::vector<Quat> r(J);
@@ -47,7 +48,11 @@ void forward(const Model& m, const Quat& root, const Vec& root_pos, const std::v
   x[0] = root_pos;
   for (std::size_t j = 1; j < J; ++j) {
     const int p = m.spec.joint_parent[j];
-    const Vec off(m.spec.joint_offset[3 * j], m.spec.joint_offset[3 * j + 1], m.spec.joint_offset[3 * j + 2]);
+    const engine::JointDof& d = m.spec.joint_dof[j];
+    Vec off(m.spec.joint_offset[3 * j], m.spec.joint_offset[3 * j + 1], m.spec.joint_offset[3 * j + 2]);
+    if (d.type == engine::DofType::slide)
+      off += coords[static_cast<std::size_t>(m.offset[j])] * (quat_of({d.frame[0], d.frame[1], d.frame[2], d.frame[3]}).normalized() *
+                                                              Vec(d.axis[0], d.axis[1], d.axis[2]));
     x[j] = x[static_cast<std::size_t>(p)] + r[static_cast<std::size_t>(p)] * off;
     r[j] = r[static_cast<std::size_t>(p)] * quat_of(engine::joint_local_rotation(m.spec.joint_dof[j], coords.data() + m.offset[j]));
   }

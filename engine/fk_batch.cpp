@@ -4,7 +4,8 @@
 //   R_j = R_p R(q_j / |q_j|),   x_j = x_p + R_p t_j,
 // with R(u) the rotation matrix of a unit quaternion u written as Eigen's toRotationMatrix does.
 // Normalising inside R keeps every quaternion inside the validity tolerance a rigid rotation, as the
-// scalar reference does. E is invariant to the root's pose (DESIGN §1.6), so dropping it changes no
+// scalar reference does. A slide joint's slot holds its chart (engine/joint_dof.hpp): fk_slide_joint.
+// E is invariant to the root's pose (DESIGN §1.6), so dropping it changes no
 // energy, and keeps float32 precise however far the actor walks.
 //
 // Vectorisation (GCC 12, -O3, checked with -fopt-info-vec-optimized / -missed on this TU):
@@ -16,6 +17,7 @@
 #include <cstring>
 
 #include "engine/batch_kernels.hpp"
+#include "engine/joint_dof.hpp"
 
 namespace declash::engine::DECLASH_KERNEL_NS {
 namespace {
@@ -53,6 +55,57 @@ void fk_joint(const float* __restrict q, const float* __restrict parent_rotation
     position[2 * n + f] = parent_position[2 * n + f] + (p20 * tx + p21 * ty + p22 * tz);
 
     // R_j = R_p L
+    rotation[0 * n + f] = p00 * l00 + p01 * l10 + p02 * l20;
+    rotation[1 * n + f] = p00 * l01 + p01 * l11 + p02 * l21;
+    rotation[2 * n + f] = p00 * l02 + p01 * l12 + p02 * l22;
+    rotation[3 * n + f] = p10 * l00 + p11 * l10 + p12 * l20;
+    rotation[4 * n + f] = p10 * l01 + p11 * l11 + p12 * l21;
+    rotation[5 * n + f] = p10 * l02 + p11 * l12 + p12 * l22;
+    rotation[6 * n + f] = p20 * l00 + p21 * l10 + p22 * l20;
+    rotation[7 * n + f] = p20 * l01 + p21 * l11 + p22 * l21;
+    rotation[8 * n + f] = p20 * l02 + p21 * l12 + p22 * l22;
+  }
+}
+
+// A slide joint (engine/joint_dof.hpp) for every lane: R_j = R_p F, x_j = x_p + R_p (t_j + s F axis) with
+// s = L (A . q) / (F . q) read off the slot's chart quaternion q (h: the joint's constants)
+void fk_slide_joint(const float* __restrict q, const float* h, const float* __restrict parent_rotation,
+                    const float* __restrict parent_position, float tx, float ty, float tz,
+                    float* __restrict rotation, float* __restrict position, int lanes) {
+  const std::size_t n = static_cast<std::size_t>(lanes);
+  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
+  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  const float dx = h[kSlideDirection], dy = h[kSlideDirection + 1], dz = h[kSlideDirection + 2];
+  // the frame's rotation matrix, as fk_joint writes a quaternion's
+  const float scale = 2.0f / (f0 * f0 + f1 * f1 + f2 * f2 + f3 * f3);
+  const float x2 = scale * f1, y2 = scale * f2, z2 = scale * f3;
+  const float wx = x2 * f0, wy = y2 * f0, wz = z2 * f0;
+  const float xx = x2 * f1, xy = y2 * f1, xz = z2 * f1;
+  const float yy = y2 * f2, yz = z2 * f2, zz = z2 * f3;
+  const float l00 = 1.0f - (yy + zz), l01 = xy - wz, l02 = xz + wy;
+  const float l10 = xy + wz, l11 = 1.0f - (xx + zz), l12 = yz - wx;
+  const float l20 = xz - wy, l21 = yz + wx, l22 = 1.0f - (xx + yy);
+  // a chart quaternion within its reach has |F . q| >= cos(atan(100)) ~ 0.01; this only keeps a stray
+  // lane (an invalid frame's identity) finite
+  constexpr float kLeastCos = 1e-3f;
+  const float* qw = q;
+  const float* qx = q + n;
+  const float* qy = q + 2 * n;
+  const float* qz = q + 3 * n;
+  #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
+  for (std::size_t f = 0; f < n; ++f) {
+    const float c = f0 * qw[f] + f1 * qx[f] + f2 * qy[f] + f3 * qz[f];
+    const float s = a0 * qw[f] + a1 * qx[f] + a2 * qy[f] + a3 * qz[f];
+    const float safe = c >= 0.0f ? lane_max(c, kLeastCos) : lane_min(c, -kLeastCos);
+    const float travel = s / safe;
+    const float ux = tx + travel * dx, uy = ty + travel * dy, uz = tz + travel * dz;
+
+    const float p00 = parent_rotation[0 * n + f], p01 = parent_rotation[1 * n + f], p02 = parent_rotation[2 * n + f];
+    const float p10 = parent_rotation[3 * n + f], p11 = parent_rotation[4 * n + f], p12 = parent_rotation[5 * n + f];
+    const float p20 = parent_rotation[6 * n + f], p21 = parent_rotation[7 * n + f], p22 = parent_rotation[8 * n + f];
+    position[0 * n + f] = parent_position[0 * n + f] + (p00 * ux + p01 * uy + p02 * uz);
+    position[1 * n + f] = parent_position[1 * n + f] + (p10 * ux + p11 * uy + p12 * uz);
+    position[2 * n + f] = parent_position[2 * n + f] + (p20 * ux + p21 * uy + p22 * uz);
     rotation[0 * n + f] = p00 * l00 + p01 * l10 + p02 * l20;
     rotation[1 * n + f] = p00 * l01 + p01 * l11 + p02 * l21;
     rotation[2 * n + f] = p00 * l02 + p01 * l12 + p02 * l22;
@@ -232,6 +285,13 @@ void forward_kinematics(const BatchModel& model, BatchState& state) {
   for (int j = 1; j < model.num_joints; ++j) {
     const std::size_t p = static_cast<std::size_t>(model.joint_parent[j]);
     const std::size_t jj = static_cast<std::size_t>(j);
+    if (model.joint_motion != nullptr && model.joint_motion[j] == kMotionSlide) {
+      fk_slide_joint(state.local_q + jj * 4 * n, model.joint_constants + j * kJointFloats,
+                     state.world_rotation + p * 9 * n, state.world_position + p * 3 * n, model.joint_offset[3 * j],
+                     model.joint_offset[3 * j + 1], model.joint_offset[3 * j + 2], state.world_rotation + jj * 9 * n,
+                     state.world_position + jj * 3 * n, state.lanes);
+      continue;
+    }
     fk_joint(state.local_q + jj * 4 * n, state.world_rotation + p * 9 * n, state.world_position + p * 3 * n,
              model.joint_offset[3 * j], model.joint_offset[3 * j + 1], model.joint_offset[3 * j + 2],
              state.world_rotation + jj * 9 * n, state.world_position + jj * 3 * n, state.lanes);

@@ -16,6 +16,10 @@ const char* status_name(FrameStatus s) {
   return "unknown";
 }
 
+bool pose_moved(FrameStatus status) {
+  return status == FrameStatus::repaired || status == FrameStatus::reduced || status == FrameStatus::smoothed;
+}
+
 bool status_agrees(const FrameStats& s, float tolerance) {
   const bool colliding = s.before.total > 0.0f;
   const bool within = s.after.penetration <= tolerance;

@@ -24,6 +24,10 @@ struct EnergyParts {
   float penetration = 0.0f;  // deepest single penetration, meters (0 when clean)
 };
 
+// True for the statuses whose written pose differs from the input (repaired, reduced, smoothed); clean,
+// unchanged and invalid frames keep their input bits.
+bool pose_moved(FrameStatus status);
+
 struct FrameStats;
 // True when a frame's status says what its energies say: clean and smoothed have E = 0 before and
 // after; a frame colliding before is repaired iff its deepest penetration after is within tolerance,

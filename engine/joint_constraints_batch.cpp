@@ -5,8 +5,9 @@
 //   - a pose is put back on the circle and into the range by (c, s) = (F . q, A . q), normalised, moved to
 //     the nearer bound of the range's arc when it lies outside.
 // A ball joint with a range (a cone) keeps its free gradient and is projected into the cone: its turn from
-// F clipped to the cone's angle about the same axis. Fixed and slide joints never move: zero gradient, and
-// the frame F itself. No trigonometry: the bounds are precomputed (joint_constants), so every lane gets the
+// F clipped to the cone's angle about the same axis. A slide joint rides its chart, a hinge's circle (its
+// gradient from the force on its subtree, slide_gradient). Fixed joints never move: zero gradient, and the
+// frame F itself. No trigonometry: the bounds are precomputed (joint_constants), so every lane gets the
 // same bits on every machine.
 //
 // Vectorisation (GCC 12, -O3): both are lane loops of plain arithmetic and selects per joint; the joint's
@@ -76,6 +77,36 @@ void hinge_project(float* __restrict q, const float* h, const std::int32_t* __re
   }
 }
 
+// A slide on its chart (engine/joint_dof.hpp): moving q along the circle's unit tangent t = c A - s F
+// ((c, s) = (F . q, A . q) normalised) moves the position L (A . q) / (F . q) at L / c^2 per unit, so the
+// gradient is dE/ds L / c^2 t, dE/ds = (R_p F axis) . F_j with F_j the force on the joint's subtree.
+void slide_gradient(float* __restrict g, const float* __restrict q, const float* h,
+                    const float* __restrict parent_rotation, const float* __restrict force_sum, std::size_t n) {
+  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
+  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  const float dx = h[kSlideDirection], dy = h[kSlideDirection + 1], dz = h[kSlideDirection + 2];  // L F axis
+  #pragma GCC ivdep
+  for (std::size_t l = 0; l < n; ++l) {
+    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
+    const float c = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
+    const float s = a0 * q0 + a1 * q1 + a2 * q2 + a3 * q3;
+    const float norm2 = c * c + s * s;
+    const float inv = norm2 > 0.0f ? 1.0f / lane_sqrt(norm2) : 0.0f;
+    const float cn = c * inv, sn = s * inv;
+    // the direction in the root's frame, R_p (L F axis), R_p row-major
+    const float wx = parent_rotation[0 * n + l] * dx + parent_rotation[1 * n + l] * dy + parent_rotation[2 * n + l] * dz;
+    const float wy = parent_rotation[3 * n + l] * dx + parent_rotation[4 * n + l] * dy + parent_rotation[5 * n + l] * dz;
+    const float wz = parent_rotation[6 * n + l] * dx + parent_rotation[7 * n + l] * dy + parent_rotation[8 * n + l] * dz;
+    const float pull = wx * force_sum[l] + wy * force_sum[n + l] + wz * force_sum[2 * n + l];
+    const float cos2 = cn * cn;
+    const float along = cos2 > 0.0f ? pull / cos2 : 0.0f;
+    g[l] = along * (cn * a0 - sn * f0);
+    g[n + l] = along * (cn * a1 - sn * f1);
+    g[2 * n + l] = along * (cn * a2 - sn * f2);
+    g[3 * n + l] = along * (cn * a3 - sn * f3);
+  }
+}
+
 // cone: a ball joint within its range (engine/joint_dof.cpp's project_to_cone, the same float arithmetic)
 void cone_project(float* __restrict q, const float* h, const std::int32_t* __restrict mask, std::size_t n) {
   const float f0 = h[kConeF], f1 = h[kConeF + 1], f2 = h[kConeF + 2], f3 = h[kConeF + 3];
@@ -120,6 +151,13 @@ void constrain_gradient(const BatchModel& model, BatchState& state) {
         hinge_gradient(g, state.local_q + static_cast<std::size_t>(j) * 4 * n, model.joint_constants + j * kJointFloats, n);
         break;
       case kMotionNone: std::memset(g, 0, 4 * n * sizeof(float)); break;
+      case kMotionSlide: {
+        // the force sums are whole here: energy_gradient's backward sweep has run
+        const std::size_t p = static_cast<std::size_t>(model.joint_parent[j]);
+        slide_gradient(g, state.local_q + static_cast<std::size_t>(j) * 4 * n, model.joint_constants + j * kJointFloats,
+                       state.world_rotation + p * 9 * n, state.force + static_cast<std::size_t>(j) * 3 * n, n);
+        break;
+      }
       default: break;
     }
   }
@@ -132,7 +170,8 @@ void project_joints(const BatchModel& model, BatchState& state, const std::int32
     float* q = state.local_q + static_cast<std::size_t>(j) * 4 * n;
     const float* h = model.joint_constants + j * kJointFloats;
     switch (model.joint_motion[j]) {
-      case kMotionHinge: hinge_project(q, h, mask, n); break;
+      case kMotionHinge:
+      case kMotionSlide: hinge_project(q, h, mask, n); break;  // a slide's chart is a hinge's circle
       case kMotionCone: cone_project(q, h, mask, n); break;
       case kMotionNone: fixed_project(q, h, mask, n); break;
       default: break;

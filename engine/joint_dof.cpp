@@ -1,5 +1,6 @@
 #include "engine/joint_dof.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace declash::engine {
@@ -167,6 +168,25 @@ void joint_coordinates(const JointDof& dof, const float* local, const double* hi
   }
 }
 
+std::array<double, 4> slide_chart_rotation(const JointDof& dof, double position) {
+  const double psi = std::atan(std::clamp(position, -kSlideChartReach, kSlideChartReach) / kSlideChartLength);
+  const double s = std::sin(psi);
+  const std::array<double, 3> a = widen(dof.axis);
+  return multiply(widen(dof.frame), {std::cos(psi), s * a[0], s * a[1], s * a[2]});
+}
+
+double slide_chart_position(const JointDof& dof, const float* q) {
+  const Quat f = widen(dof.frame);
+  const std::array<double, 3> a = widen(dof.axis);
+  const Quat along = multiply(f, {0.0, a[0], a[1], a[2]});
+  double c = 0.0, s = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    c += f[k] * double(q[k]);
+    s += along[k] * double(q[k]);
+  }
+  return kSlideChartLength * s / c;
+}
+
 bool ball_has_cone(const JointDof& dof) {
   return dof.type == DofType::ball && dof.lower == 0.0f && dof.upper > 0.0f && double(dof.upper) < 3.14159265358979323846;
 }
@@ -176,7 +196,7 @@ JointMotion joint_motion(const JointDof& dof) {
     case DofType::ball: return ball_has_cone(dof) ? kMotionCone : kMotionFree;
     case DofType::free: return kMotionFree;
     case DofType::hinge: return kMotionHinge;
-    case DofType::slide:
+    case DofType::slide: return kMotionSlide;
     case DofType::fixed: return kMotionNone;
   }
   return kMotionFree;
@@ -196,11 +216,23 @@ void joint_constants(const JointDof& dof, float* out) {
     out[kConeSinHalf] = static_cast<float>(std::sin(0.5 * double(dof.upper)));
     return;
   }
+  double lower = dof.lower, upper = dof.upper;  // a hinge's angle range, in radians
+  if (dof.type == DofType::slide) {
+    // its chart's arc, psi = atan(s / L) as a hinge's half-angle, always narrower than a half turn
+    auto chart_angle = [](double s) {
+      return 2.0 * std::atan(std::clamp(s, -kSlideChartReach, kSlideChartReach) / kSlideChartLength);
+    };
+    lower = chart_angle(lower);
+    upper = chart_angle(upper);
+    const Quat direction = multiply(multiply(frame, {0.0, a[0], a[1], a[2]}), conjugate(dof.frame));
+    for (int k = 0; k < 3; ++k)
+      out[kSlideDirection + k] = static_cast<float>(kSlideChartLength * direction[static_cast<std::size_t>(k + 1)]);
+  }
   const double turn = 2.0 * 3.14159265358979323846;
-  const bool limited = std::isfinite(dof.lower) && std::isfinite(dof.upper) && double(dof.upper) - double(dof.lower) < turn;
+  const bool limited = std::isfinite(lower) && std::isfinite(upper) && upper - lower < turn;
   if (!limited) return;
   // in half-angles (the quaternion's own angle): centre m and half-width h of [lower, upper] / 2
-  const double lo = 0.5 * double(dof.lower), hi = 0.5 * double(dof.upper);
+  const double lo = 0.5 * lower, hi = 0.5 * upper;
   const double m = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
   out[kHingeCentre] = static_cast<float>(std::cos(m));
   out[kHingeCentre + 1] = static_cast<float>(std::sin(m));
@@ -224,7 +256,7 @@ void project_frame_to_joints(int joints, const std::int32_t* motion, const float
       project_to_cone(h, q);
       continue;
     }
-    if (motion[j] != kMotionHinge) continue;
+    if (motion[j] != kMotionHinge && motion[j] != kMotionSlide) continue;
     float c = h[kHingeF] * q[0] + h[kHingeF + 1] * q[1] + h[kHingeF + 2] * q[2] + h[kHingeF + 3] * q[3];
     float s = h[kHingeA] * q[0] + h[kHingeA + 1] * q[1] + h[kHingeA + 2] * q[2] + h[kHingeA + 3] * q[3];
     const float norm2 = c * c + s * s;

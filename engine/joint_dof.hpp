@@ -4,7 +4,8 @@
 //   local_j = frame_j * dof_j(coordinates),
 // frame_j a fixed rotation (a URDF joint's origin rpy, an MJCF body's orientation) and dof_j the joint's
 // own motion: a rotation about `axis` by the angle (hinge), a quaternion (ball, within a cone when it has a
-// range), none (fixed, slide).
+// range), none (fixed, slide). A slide joint instead moves its child along `axis` (in the joint's frame):
+//   x_j = x_p + R_p (t_j + s F_j axis),  R_j = R_p F_j,  s its position in meters.
 // The root (joint 0) is free: its rotation and translation are the frame's own and a repair never moves
 // them. A skeleton without joint_dof (BVH, SMPL, declash's own rigs) is a free root and ball joints.
 //
@@ -64,9 +65,24 @@ void joint_coordinates(const JointDof& dof, const float* local, const double* hi
 
 // How the repair kernels treat a joint: its quaternion moves freely (a ball without a range; the root,
 // which no kernel writes), within a cone (a ball with a range: at most `upper` radians from its frame),
-// along its hinge's circle, or not at all (fixed, slide).
-enum JointMotion : std::int32_t { kMotionFree = 0, kMotionHinge = 1, kMotionNone = 2, kMotionCone = 3 };
+// along its hinge's circle, not at all (fixed), or as a slide on its chart (below).
+enum JointMotion : std::int32_t { kMotionFree = 0, kMotionHinge = 1, kMotionNone = 2, kMotionCone = 3, kMotionSlide = 4 };
 JointMotion joint_motion(const JointDof& dof);
+
+// The slide chart. Inside the engine a slide joint's position s rides in its quaternion slot, as a point
+// of a hinge's circle: q = cos(psi) F + sin(psi) A (A = F * (0, axis)) with s = L tan(psi), L =
+// kSlideChartLength. Every repair method's steps, caps, blends and projections then move a slide exactly
+// as they move a hinge, with no code of their own; FK reads the slot as the rotation F and the
+// translation s along the axis, and the gradient along the circle is dE/ds ds/dpsi. The chart reaches
+// |s| <= kSlideChartReach (an unbounded slide is bounded there). The pipeline puts each frame's slides on
+// their charts before the engine sees it and takes them off after (engine/pipeline/slide_charts.hpp):
+// files hold the rotation F in the slot and s in /frames/joint_position, as MuJoCo does.
+inline constexpr double kSlideChartLength = 1.0;  // meters per unit of tan(psi)
+inline constexpr double kSlideChartReach = 100.0; // meters
+// The chart quaternion (w, x, y, z) of position s (clipped to the chart's reach).
+std::array<double, 4> slide_chart_rotation(const JointDof& dof, double position);
+// The position a chart quaternion stands for: L (A . q) / (F . q).
+double slide_chart_position(const JointDof& dof, const float* q);
 
 // A ball joint's range is a cone: lower is 0 and upper the largest angle (radians) it may turn from its
 // frame, as MuJoCo's ball `range`. Below a half turn it limits the joint; at a half turn or more, or
@@ -76,17 +92,20 @@ bool ball_has_cone(const JointDof& dof);
 // The constants the kernels project a joint with, as floats. For every joint its frame F (w, x, y, z).
 // A hinge: A = F * (0, axis), the range's centre half-angle (cos, sin), the cosine of its half-width in
 // half-angles, the lower and upper bounds' half-angles (cos, sin each), and 1 when the range is narrower
-// than a full turn (else 0). A cone: the cosine and sine of half its largest angle.
-inline constexpr int kJointFloats = 16;
+// than a full turn (else 0). A cone: the cosine and sine of half its largest angle. A slide: a hinge's
+// constants on its chart (its range [lower, upper] as the arc psi in [atan(lower / L), atan(upper / L)]),
+// and its direction F axis in the parent's frame times L.
+inline constexpr int kJointFloats = 20;
 enum HingeField : int { kHingeF = 0, kHingeA = 4, kHingeCentre = 8, kHingeCosHalfWidth = 10, kHingeLower = 11,
                         kHingeUpper = 13, kHingeLimited = 15 };
+enum SlideField : int { kSlideDirection = 16 };
 enum ConeField : int { kConeF = 0, kConeCosHalf = 8, kConeSinHalf = 9 };
 void joint_constants(const JointDof& dof, float* out);
 
 // One frame's local rotations ([J][4] w, x, y, z) put on their joints' degrees of freedom, with the
 // same float arithmetic as the batch kernels' projection (engine/joint_constraints_batch.cpp): hinges on
-// their circles and within range, balls within their cones, fixed joints at their frames. motion and
-// constants as in BatchModel.
+// their circles and within range (slides on their charts' arcs), balls within their cones, fixed joints at
+// their frames. motion and constants as in BatchModel.
 void project_frame_to_joints(int joints, const std::int32_t* motion, const float* constants, float* frame);
 
 // Rewrites a frame's coordinates (as coordinate_offsets lays them out) from its local rotations ([J][4]

@@ -177,6 +177,27 @@ void project_to_joints(const Skeleton& skel, Quat<double>* q) {
   }
 }
 
+// A slide joint's chart (engine/joint_dof.hpp) in precision T: q = cos(psi) F + sin(psi) A stands for the
+// position s = L (A . q) / (F . q) along `direction` = F axis, in the parent's frame.
+template <class T>
+struct SlideChart {
+  Quat<T> frame;
+  Vec4<T> f, a;
+  Vec3<T> direction;
+  explicit SlideChart(const JointDof& d) {
+    frame = Quat<T>(T(d.frame[0]), T(d.frame[1]), T(d.frame[2]), T(d.frame[3])).normalized();
+    const Vec3<T> axis(T(d.axis[0]), T(d.axis[1]), T(d.axis[2]));
+    f = as_wxyz(frame);
+    a = as_wxyz(frame * Quat<T>(T(0), axis.x(), axis.y(), axis.z()));
+    direction = frame * axis;
+  }
+  T position(const Quat<T>& q) const { return T(kSlideChartLength) * a.dot(as_wxyz(q)) / f.dot(as_wxyz(q)); }
+};
+
+bool is_slide(const Skeleton& skel, int j) {
+  return !skel.joint_dof.empty() && skel.joint_dof[static_cast<std::size_t>(j)].type == DofType::slide;
+}
+
 }  // namespace
 
 template <class T>
@@ -188,6 +209,14 @@ void forward_kinematics(const Skeleton& skel, const Quat<T>* local_rotation, con
   world_position[0] = root_translation;
   for (int j = 1; j < skel.num_joints; ++j) {
     const int p = skel.joint_parent[j];
+    if (is_slide(skel, j)) {
+      // the slot is the slide's chart: its rotation is the frame, its position a travel along the axis
+      const SlideChart<T> chart(skel.joint_dof[static_cast<std::size_t>(j)]);
+      world_position[j] =
+          world_position[p] + world_rotation[p] * (offset_of<T>(skel, j) + chart.position(local_rotation[j]) * chart.direction);
+      world_rotation[j] = world_rotation[p] * chart.frame;
+      continue;
+    }
     world_position[j] = world_position[p] + world_rotation[p] * offset_of<T>(skel, j);
     world_rotation[j] = world_rotation[p] * local_rotation[j].normalized();
   }
@@ -235,6 +264,19 @@ Energy<T> energy_and_gradient(const Skeleton& skel, const Params& params, const 
     gradient[k] = grad;
   }
   if (!skel.joint_dof.empty()) constrain_to_joints(skel, local_rotation, gradient);
+  // a slide moves its subtree along R_p F axis: dE/ds = that . F_k, and along the chart's unit tangent
+  // t = c A - s F the position moves L / c^2 per unit
+  for (int k = 1; k < skel.num_joints; ++k) {
+    if (!is_slide(skel, k)) continue;
+    const SlideChart<T> chart(skel.joint_dof[static_cast<std::size_t>(k)]);
+    const Vec4<T> q = as_wxyz(local_rotation[k]);
+    T c = chart.f.dot(q), s = chart.a.dot(q);
+    const T norm = std::sqrt(c * c + s * s);
+    c /= norm;
+    s /= norm;
+    const T pull = (world_rotation[skel.joint_parent[k]] * chart.direction).dot(force_sum[k]);
+    gradient[k] = (pull * T(kSlideChartLength) / (c * c)) * (c * chart.a - s * chart.f);
+  }
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include "engine/motion_metrics.hpp"
 #include "engine/params.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
+#include "engine/pipeline/slide_charts.hpp"
 #include "engine/scalar_reference.hpp"
 #include "engine/segment_distance.hpp"
 #include "io/error.hpp"
@@ -58,7 +59,7 @@ struct FramePass {
 };
 
 bool moved(FrameStatus s, float rotation_change) {
-  return rotation_change > 0.0f || s == FrameStatus::repaired || s == FrameStatus::reduced || s == FrameStatus::smoothed;
+  return rotation_change > 0.0f || engine::pose_moved(s);
 }
 
 constexpr std::int64_t kBlockFrames = 64 * 1024;  // a multiple of the writer's 1,024-frame chunks
@@ -276,21 +277,29 @@ Pose pose_of(const engine::Skeleton& skel, const engine::Params& params, const f
 // (report --original on a 1 M-frame gzip file: 0.75 -> 0.47 s of CPU, perf/RESULTS.md)
 class FrameReader {
  public:
-  explicit FrameReader(const std::string& path) : reader_(std::make_unique<io::Hdf5Reader>(path, true)) {}
+  explicit FrameReader(const std::string& path)
+      : reader_(std::make_unique<io::Hdf5Reader>(path, true)), slides_(reader_->header().skeleton) {}
   const engine::MotionHeader& header() const { return reader_->header(); }
+  // the engine's rotations of a frame (wxyz): a robot's slides on their charts, so FK moves them
   const float* rotations(std::int64_t frame) {
-    reader_->read(frame, 1, block_);
+    read(frame, 1);
     return block_.local_rotation.data();
   }
-  // frames [begin, begin + count), wxyz, and their root translations
+  // frames [begin, begin + count), wxyz as rotations() gives them, and their root translations
   void range(std::int64_t begin, std::int64_t count, std::vector<float>& rotations, std::vector<float>& root) {
-    reader_->read(begin, count, block_);
+    read(begin, count);
     rotations = block_.local_rotation;
     root = block_.root_translation;
   }
 
  private:
+  void read(std::int64_t begin, std::int64_t count) {
+    reader_->read(begin, count, block_);
+    slides_.put_on(block_, kept_);
+  }
   std::unique_ptr<io::Hdf5Reader> reader_;
+  engine::SlideCharts slides_;
+  std::vector<float> kept_;
   engine::FrameBlock block_;
 };
 

@@ -14,6 +14,7 @@
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/shard_context.hpp"
+#include "engine/pipeline/slide_charts.hpp"
 #include "engine/pipeline/written_frames.hpp"
 #include "engine/methods/repair_method.hpp"
 
@@ -33,6 +34,7 @@ struct ShardSlot {
   FrameBlock core;               // the core alone, when context was read (else unused)
   std::vector<FrameStats> core_stats;
   std::vector<std::uint64_t> frame_hash;  // InputChecksum::frame_hash of each core frame
+  std::vector<float> slide_slots;         // the slide joints' slots as read, while their charts are on
   std::vector<std::int64_t> hits_before;
   std::vector<std::int64_t> hits_after;
   BroadphaseCounters broadphase;
@@ -63,7 +65,7 @@ class ShardRunner {
  public:
   ShardRunner(const MotionHeader& header, const Params& params, const PipelineOptions& options)
       : header_(header), params_(params), options_(options), segments_(header),
-        skeletons_(build_clip_skeletons(header, params, options.pair_rules)),
+        skeletons_(build_clip_skeletons(header, params, options.pair_rules)), slides_(header.skeleton),
         base_(build_skeleton(header.skeleton, params, options.pair_rules)),
         context_(options.repair ? context_frames(params) : 0) {
     const int workers = tbb::this_task_arena::max_concurrency();
@@ -88,6 +90,7 @@ class ShardRunner {
     std::fill(slot.hits_before.begin(), slot.hits_before.end(), 0);
     std::fill(slot.hits_after.begin(), slot.hits_after.end(), 0);
     slot.stats.resize(static_cast<std::size_t>(slot.frames.count));
+    slides_.put_on(slot.frames, slot.slide_slots);
 
     segments_.for_each(slot.frames.begin, slot.frames.count, [&](std::int64_t first, std::int64_t n, int clip) {
       const std::size_t offset = static_cast<std::size_t>(first - slot.frames.begin);
@@ -118,6 +121,7 @@ class ShardRunner {
       slot.broadphase = {end.tested - start.tested, end.culled - start.culled};
     }
     if (options_.repair) refresh_moved_coordinates(slot);
+    slides_.take_off(slot.frames, slot.slide_slots, slot.stats);
     if (slot.frames.begin != slot.begin || slot.frames.count != slot.count) cut_core(slot);
   }
 
@@ -164,11 +168,8 @@ class ShardRunner {
     const std::size_t per_frame = static_cast<std::size_t>(header_.num_joints()) * 4;
     const std::size_t coordinates = slot.frames.joint_position.size() / static_cast<std::size_t>(slot.frames.count);
     for (std::size_t f = 0; f < slot.stats.size(); ++f) {
-      const FrameStatus status = slot.stats[f].status;
-      // the statuses whose pose differs from the input (clean, unchanged and invalid frames keep theirs)
-      const bool moved = status == FrameStatus::repaired || status == FrameStatus::reduced ||
-                         status == FrameStatus::smoothed;
-      if (!moved) continue;
+      // clean, unchanged and invalid frames keep their pose (slides: SlideCharts::take_off)
+      if (!pose_moved(slot.stats[f].status)) continue;
       refresh_coordinates(header_.skeleton.joint_dof, coordinate_offsets_, slot.frames.local_rotation.data() + f * per_frame,
                           slot.frames.joint_position.data() + f * coordinates);
     }
@@ -198,6 +199,7 @@ class ShardRunner {
   const PipelineOptions& options_;
   ClipSegments segments_;
   std::vector<Skeleton> skeletons_;
+  SlideCharts slides_;
   std::vector<int> coordinate_offsets_ = coordinate_offsets(header_.skeleton.joint_dof);
   Skeleton base_;
   int context_;

@@ -90,12 +90,6 @@ void build_robot_model(const std::vector<RobotBody>& bodies, const std::vector<R
         "is a joint with the rho rule's sphere and bone capsule, pairs by tree adjacency; give --shapes FILE or "
         "a description with primitive geoms (e.g. MuJoCo Menagerie's) for the robot's real shapes");
   }
-  for (const RobotBody& body : bodies)
-    if (body.dof.type == engine::DofType::slide) {
-      model.notes.push_back("warning: slide joints (\"" + body.joint_name +
-                            "\", ...) keep their rest offset: the skeleton's FK moves joints by rotations only");
-      break;
-    }
   model.coordinate_joint.clear();
   model.coordinate_skeleton_joint.clear();
   for (int b : coordinate_bodies) {

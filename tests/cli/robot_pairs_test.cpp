@@ -26,7 +26,7 @@ TEST(RobotPairsCli, ListsTheShapesAndTheDescriptionsPairs) {
   const test::ProcessResult r = test::run_declash_binary({"pairs", "--model", file.string()});
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_NE(r.out.find("URDF \"arm\""), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("shoulder (hinge [-1, 1])"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shoulder (hinge [-1, 1] rad)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("upper"), std::string::npos) << r.out;
   // base and l2 are neither one body nor parent and child: their geoms are the one pair
   EXPECT_NE(r.out.find("1 pairs tested (the description's pair rule):\n    base_geom0 ~ lower"), std::string::npos) << r.out;

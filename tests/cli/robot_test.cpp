@@ -7,15 +7,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "engine/joint_dof.hpp"
+#include "engine/frame_stats.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/npy_values.hpp"
 #include "io/npz_writer.hpp"
 #include "io/robot/joint_csv.hpp"
 #include "io/robot/urdf_reader.hpp"
+#include "io/stats_reader.hpp"
 #include "tests/io/hdf5_test_files.hpp"
 #include "tests/support/declash_run.hpp"
 
@@ -321,6 +324,103 @@ TEST(RobotMotion, BallJointsAreDrivenIntoCollisionAndStayInTheirCones) {
     EXPECT_LE(rotations, cone + 1e-3);
     if (method == "separate") {
       EXPECT_LT(json_field(read_text(json), "colliding_frames_after"), 0.05 * colliding[1]);
+    }
+  }
+}
+
+// Two arms whose forearms telescope on slide joints (MJCF `slide`, URDF `prismatic`): the generator swings
+// the shoulders into each other, and a repair may also slide the forearms within their ranges.
+const char* const kSlideArms = R"(<mujoco model="slide_arms">
+  <worldbody>
+    <body name="torso" pos="0 0 1">
+      <freejoint name="root"/>
+      <geom name="torso_g" type="capsule" fromto="0 0 -0.3 0 0 0.3" size="0.08"/>
+      <body name="l_arm" pos="0 0.25 0.25">
+        <joint name="l_shoulder" type="hinge" axis="1 0 0" range="-45 45"/>
+        <geom name="l_arm_g" type="capsule" fromto="0 0 0 0 0 -0.25" size="0.04"/>
+        <body name="l_fore" pos="0 0 -0.25">
+          <joint name="l_reach" type="slide" axis="0 0 -1" range="-0.08 0.12"/>
+          <geom name="l_fore_g" type="capsule" fromto="0 0 0 0 0 -0.2" size="0.035"/>
+        </body>
+      </body>
+      <body name="r_arm" pos="0 -0.25 0.25">
+        <joint name="r_shoulder" type="hinge" axis="1 0 0" range="-45 45"/>
+        <geom name="r_arm_g" type="capsule" fromto="0 0 0 0 0 -0.25" size="0.04"/>
+        <body name="r_fore" pos="0 0 -0.25">
+          <joint name="r_reach" type="slide" axis="0 0 -1" range="-0.08 0.12"/>
+          <geom name="r_fore_g" type="capsule" fromto="0 0 0 0 0 -0.2" size="0.035"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <contact><pair geom1="l_fore_g" geom2="r_fore_g"/><pair geom1="l_fore_g" geom2="torso_g"/>
+           <pair geom1="r_fore_g" geom2="torso_g"/></contact>
+</mujoco>
+)";
+
+// Slides end to end: every written slide position is within its range, its rotation slot holds its frame
+// bit for bit, a frame the repair did not move keeps its coordinates bit for bit, some repaired frame slid,
+// and a check of the written file finds what the repair reported (the detection reads the written slides).
+TEST(RobotMotion, SlideJointsAreRepairedWithinTheirRanges) {
+  TempDir dir;
+  const std::string mjcf = write_text(dir.file("arms.xml"), kSlideArms);
+  const std::string in = dir.file("g.h5");
+  const ProcessResult gen = run_declash_binary({"generate", "--skeleton", "model", "--model", mjcf, "-o", in, "--frames", "1200",
+                                                "--clips", "2", "--colliding", "0.4", "--seed", "7", "-q"});
+  REQUIRE_READERS(gen);
+  ASSERT_EQ(gen.exit_code, 0) << gen.describe();
+  EXPECT_EQ(gen.err.find("slide"), std::string::npos) << gen.err;  // no note that slides are held
+  const std::string checked = dir.file("g.json");
+  ASSERT_EQ(run_declash_binary({"check", in, "--json", checked, "-q"}).exit_code, 0);
+  const double colliding = json_field(read_text(checked), "colliding_frames_before");
+  EXPECT_GT(colliding, 50.0);
+  engine::FrameBlock before;
+  io::Hdf5Reader input(in);
+  const engine::MotionHeader& h = input.header();
+  input.read(0, h.num_frames, before);
+  int p = 0;
+  const std::vector<int> offset = engine::coordinate_offsets(h.skeleton.joint_dof, &p);
+  const std::size_t J = h.skeleton.joint_dof.size(), P = static_cast<std::size_t>(p);
+  std::vector<std::size_t> slides;
+  for (std::size_t j = 1; j < J; ++j)
+    if (h.skeleton.joint_dof[j].type == engine::DofType::slide) slides.push_back(j);
+  ASSERT_EQ(slides.size(), 2u);
+  for (const std::string method : {"seed", "separate"}) {
+    SCOPED_TRACE(method);
+    const std::string out = dir.file("r_" + method + ".h5");
+    const std::string json = dir.file("r_" + method + ".json");
+    const ProcessResult r = run_declash_binary({"repair", in, "-o", out, "--method", method, "--json", json, "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    engine::FrameBlock after;
+    io::Hdf5Reader(out).read(0, h.num_frames, after);
+    io::FrameStatsBlock stats;
+    io::FrameStatsReader(out, h.num_frames).read(0, h.num_frames, stats);
+    int slid = 0;
+    for (std::size_t f = 0; f < static_cast<std::size_t>(h.num_frames); ++f) {
+      const bool moved = engine::pose_moved(static_cast<engine::FrameStatus>(stats.status[f]));
+      const double* was = before.joint_position.data() + f * P;
+      const double* now = after.joint_position.data() + f * P;
+      if (!moved) {
+        EXPECT_EQ(std::memcmp(was, now, P * sizeof(double)), 0) << "frame " << f << " was not repaired but changed";
+      }
+      for (const std::size_t j : slides) {
+        const engine::JointDof& d = h.skeleton.joint_dof[j];
+        const double s = now[offset[j]];
+        EXPECT_GE(s, double(d.lower) - 1e-6) << "frame " << f;
+        EXPECT_LE(s, double(d.upper) + 1e-6) << "frame " << f;
+        EXPECT_EQ(std::memcmp(after.local_rotation.data() + (f * J + j) * 4, d.frame.data(), 4 * sizeof(float)), 0)
+            << "frame " << f << ": a slide's rotation is its frame";
+        slid += std::abs(s - was[offset[j]]) > 1e-3 ? 1 : 0;
+      }
+    }
+    EXPECT_GT(slid, 0) << "no repair used a slide";
+    const std::string again = dir.file("again_" + method + ".json");
+    ASSERT_EQ(run_declash_binary({"check", out, "--json", again, "-q"}).exit_code, 0);
+    EXPECT_EQ(json_field(read_text(again), "colliding_frames_before"), json_field(read_text(json), "colliding_frames_after"));
+    if (method == "separate") {
+      // the ones left are the deepest windows (11.5 cm), as with the slides held (measured: 32 of 597 frames
+      // left with slides, 29 of 560 with them held)
+      EXPECT_LT(json_field(read_text(json), "colliding_frames_after"), 0.1 * colliding);
     }
   }
 }

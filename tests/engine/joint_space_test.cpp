@@ -18,6 +18,7 @@
 #include "engine/batch_engine.hpp"
 #include "engine/joint_dof.hpp"
 #include "engine/scalar_reference.hpp"
+#include "engine/segment_distance.hpp"
 #include "tests/engine/batch_fixtures.hpp"
 #include "tests/reference/hinge_robot.hpp"
 
@@ -337,6 +338,254 @@ TEST(JointSpace, BatchedSeedRepairWithConesMatchesTheScalarReference) {
   std::vector<std::vector<Quat<float>>> poses;
   for (int f = 0; f < 32; ++f) poses.push_back(colliding_cone_pose(spec, skel, rng, limit));
   EXPECT_GT(expect_batched_seed_matches_scalar(spec, poses, true), 1e-2);  // the balls moved
+}
+
+// ---- slide joints: a position along an axis, carried on a hinge-like chart inside the engine ----------
+
+TEST(SlideChart, PositionComesBackFromItsChartQuaternion) {
+  std::mt19937 rng(81);
+  std::uniform_real_distribution<double> position(-3.0, 3.0);
+  for (int k = 0; k < 500; ++k) {
+    JointDof d;
+    d.type = DofType::slide;
+    const auto axis = fixtures::random_axis<double>(rng);
+    d.axis = {float(axis.x()), float(axis.y()), float(axis.z())};
+    const auto f = fixtures::random_unit_quat<double>(rng);
+    d.frame = {float(f.w()), float(f.x()), float(f.y()), float(f.z())};
+    const double s = position(rng);
+    const std::array<double, 4> q = slide_chart_rotation(d, s);
+    const float slot[4] = {float(q[0]), float(q[1]), float(q[2]), float(q[3])};
+    EXPECT_NEAR(slide_chart_position(d, slot), s, 1e-6 * (1.0 + s * s)) << "k " << k;
+    // q and -q stand for the same position
+    const float flipped[4] = {-slot[0], -slot[1], -slot[2], -slot[3]};
+    EXPECT_EQ(slide_chart_position(d, flipped), slide_chart_position(d, slot));
+  }
+  JointDof d;
+  d.type = DofType::slide;
+  const std::array<double, 4> far = slide_chart_rotation(d, 1e6);
+  const float slot[4] = {float(far[0]), float(far[1]), float(far[2]), float(far[3])};
+  EXPECT_NEAR(slide_chart_position(d, slot), kSlideChartReach, 1e-3);  // clipped to the chart's reach
+}
+
+// The hinge robot with its elbows and torso made slide joints: the forearm telescopes along the elbow's x
+// axis within [-0.1, 0.1] m, the torso rises along z within [-0.05, 0.08] m.
+SkeletonSpec slide_robot(std::mt19937& rng, float limit) {
+  SkeletonSpec spec = hinge_robot(rng, limit);
+  for (std::size_t j = 1; j < spec.joint_dof.size(); ++j) {
+    JointDof& d = spec.joint_dof[j];
+    const std::string& name = spec.joint_name[j];
+    if (fixtures::ends_with(name, "elbow")) {
+      d.type = DofType::slide, d.axis = {1, 0, 0}, d.lower = -0.1f, d.upper = 0.1f;
+    } else if (name == "torso") {
+      d.type = DofType::slide, d.axis = {0, 0, 1}, d.lower = -0.05f, d.upper = 0.08f;
+    }
+  }
+  return spec;
+}
+
+// the engine's pose of joint coordinates (one per joint: hinge angles, slide positions on their charts)
+std::vector<Quat<double>> chart_pose_of(const SkeletonSpec& spec, const std::vector<double>& coordinate) {
+  std::vector<Quat<double>> pose = pose_of(spec, coordinate);
+  for (std::size_t j = 1; j < pose.size(); ++j) {
+    if (spec.joint_dof[j].type != DofType::slide) continue;
+    const std::array<double, 4> q = slide_chart_rotation(spec.joint_dof[j], coordinate[j]);
+    pose[j] = Quat<double>(q[0], q[1], q[2], q[3]);
+  }
+  return pose;
+}
+
+// random in-range coordinates until the pose collides
+std::vector<double> colliding_slide_coordinates(const SkeletonSpec& spec, const Skeleton& skel, std::mt19937& rng,
+                                                float limit) {
+  std::uniform_real_distribution<double> angle(-double(limit), double(limit)), share(0.0, 1.0);
+  for (;;) {
+    std::vector<double> a(spec.joint_parent.size(), 0.0);
+    for (std::size_t j = 1; j < a.size(); ++j) {
+      const JointDof& d = spec.joint_dof[j];
+      a[j] = d.type == DofType::slide ? double(d.lower) + share(rng) * double(d.upper - d.lower) : angle(rng);
+    }
+    if (fixtures::pose_energy(skel, Params{}, chart_pose_of(spec, a)).total > 0.0) return a;
+  }
+}
+
+// FK written out independently of the engine: x_j = x_p + R_p (t_j + s F axis) and R_j = R_p F for a slide
+std::vector<Eigen::Vector3d> slide_fk(const SkeletonSpec& spec, const std::vector<double>& coordinate) {
+  const std::size_t J = spec.joint_parent.size();
+  std::vector<Eigen::Vector3d> x(J, Eigen::Vector3d::Zero());
+  std::vector<Quat<double>> r(J, Quat<double>::Identity());
+  for (std::size_t j = 1; j < J; ++j) {
+    const std::size_t p = static_cast<std::size_t>(spec.joint_parent[j]);
+    const JointDof& d = spec.joint_dof[j];
+    Eigen::Vector3d t(spec.joint_offset[3 * j], spec.joint_offset[3 * j + 1], spec.joint_offset[3 * j + 2]);
+    const Quat<double> frame = Quat<double>(d.frame[0], d.frame[1], d.frame[2], d.frame[3]).normalized();
+    if (d.type == DofType::slide) t += coordinate[j] * (frame * Eigen::Vector3d(d.axis[0], d.axis[1], d.axis[2]));
+    const std::array<double, 4> local = joint_local_rotation(d, &coordinate[j]);
+    x[j] = x[p] + r[p] * t;
+    r[j] = r[p] * Quat<double>(local[0], local[1], local[2], local[3]).normalized();
+  }
+  return x;
+}
+
+TEST(JointSpace, SlideForwardKinematicsMovesTheChildAlongTheAxis) {
+  std::mt19937 rng(83);
+  const float limit = 1.2f;
+  const SkeletonSpec spec = slide_robot(rng, limit);
+  const Skeleton skel = build_skeleton(spec, Params{});
+  const int frames = 24;
+  std::vector<std::vector<double>> coords;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) {
+    coords.push_back(colliding_slide_coordinates(spec, skel, rng, limit));
+    poses.push_back(to_float(chart_pose_of(spec, coords.back())));
+  }
+  fixtures::KernelHarness h(skel, Params{}, frames);
+  h.gather(fixtures::to_wxyz(poses), frames);
+  h.fk();
+  double largest_slide = 0.0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    const std::vector<Eigen::Vector3d> truth = slide_fk(spec, coords[f]);
+    const std::vector<Quat<double>> pose = chart_pose_of(spec, coords[f]);
+    std::vector<scalar::Vec3<double>> x(pose.size());
+    std::vector<Quat<double>> world(pose.size());
+    scalar::forward_kinematics<double>(skel, pose.data(), scalar::Vec3<double>::Zero(), x.data(), world.data());
+    for (std::size_t j = 0; j < truth.size(); ++j) {
+      EXPECT_LE((x[j] - truth[j]).norm(), 1e-9) << "reference, joint " << j << " frame " << f;
+      const Eigen::Vector3d batched(h.position(int(j), 0, f), h.position(int(j), 1, f), h.position(int(j), 2, f));
+      EXPECT_LE((batched - truth[j]).norm(), 2e-6) << "batched, joint " << j << " frame " << f;
+      if (spec.joint_dof[j].type == DofType::slide) largest_slide = std::max(largest_slide, std::abs(coords[f][j]));
+    }
+  }
+  EXPECT_GT(largest_slide, 0.05);  // the slides were well away from their rest
+}
+
+// false when some penetrating pair's centres (or centre lines) are within 1 mm: the push direction
+// (c1 - c2) / |c1 - c2| is then ill-conditioned, and float and double gradients part by more than rounding
+bool contacts_well_conditioned(const Skeleton& skel, const std::vector<Quat<double>>& pose) {
+  std::vector<scalar::Vec3<double>> x(pose.size());
+  std::vector<Quat<double>> world(pose.size());
+  scalar::forward_kinematics<double>(skel, pose.data(), scalar::Vec3<double>::Zero(), x.data(), world.data());
+  std::vector<std::uint8_t> hit;
+  scalar::energy<double>(skel, Params{}, x.data(), &hit);
+  const std::size_t spheres = skel.sphere_pairs.size();
+  for (std::size_t k = 0; k < hit.size(); ++k) {
+    if (!hit[k]) continue;
+    double centres = 0.0;
+    if (k < spheres) {
+      centres = (x[skel.sphere_pairs[k].i] - x[skel.sphere_pairs[k].j]).norm();
+    } else {
+      const BonePair& b = skel.capsule_pairs[k - spheres];
+      centres = closest_segment_segment<double>(x[skel.joint_parent[b.m]], x[b.m], x[skel.joint_parent[b.n]], x[b.n]).distance;
+    }
+    if (centres < 1e-3) return false;
+  }
+  return true;
+}
+
+TEST(JointSpace, SlideGradientMatchesCentralDifferencesInDouble) {
+  std::mt19937 rng(85);
+  const float limit = 1.2f;
+  const SkeletonSpec spec = slide_robot(rng, limit);
+  const Skeleton skel = build_skeleton(spec, Params{});
+  const int frames = 48;
+  std::vector<std::vector<double>> coords;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) {
+    coords.push_back(colliding_slide_coordinates(spec, skel, rng, limit));
+    poses.push_back(to_float(chart_pose_of(spec, coords.back())));
+  }
+  fixtures::KernelHarness h(skel, Params{}, frames);
+  h.gather(fixtures::to_wxyz(poses), frames);
+  h.fk();
+  h.energy_gradient();
+  int compared = 0, pulled = 0, conditioned = 0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    if (!contacts_well_conditioned(skel, chart_pose_of(spec, coords[f]))) continue;
+    ++conditioned;
+    for (int j = 1; j < skel.num_joints; ++j) {
+      const JointDof& d = spec.joint_dof[static_cast<std::size_t>(j)];
+      if (d.type != DofType::slide) continue;
+      const double step = 1e-6;
+      std::vector<double> plus = coords[f], minus = coords[f];
+      plus[static_cast<std::size_t>(j)] += step;
+      minus[static_cast<std::size_t>(j)] -= step;
+      const double fd = (fixtures::pose_energy(skel, Params{}, chart_pose_of(spec, plus)).total -
+                         fixtures::pose_energy(skel, Params{}, chart_pose_of(spec, minus)).total) / (2.0 * step);
+      // the chart's unit tangent t = c A - s F moves the position L / c^2 per unit
+      const Vec4<double> g(h.gradient(j, 0, f), h.gradient(j, 1, f), h.gradient(j, 2, f), h.gradient(j, 3, f));
+      const Quat<double> frame(d.frame[0], d.frame[1], d.frame[2], d.frame[3]);
+      const Quat<double> along = frame * Quat<double>(0.0, d.axis[0], d.axis[1], d.axis[2]);
+      const Vec4<double> F(frame.w(), frame.x(), frame.y(), frame.z()), A(along.w(), along.x(), along.y(), along.z());
+      const Vec4<double> q(h.quat(j, 0, f), h.quat(j, 1, f), h.quat(j, 2, f), h.quat(j, 3, f));
+      const double c = F.dot(q) / q.norm(), s = A.dot(q) / q.norm();
+      const Vec4<double> t = c * A - s * F;
+      const double batched = g.dot(t) * c * c / kSlideChartLength;
+      EXPECT_NEAR(batched, fd, 2e-3 * std::abs(fd) + 1e-6) << "joint " << j << " frame " << f;
+      EXPECT_LE((g - g.dot(t) * t).norm(), 1e-5 * (g.norm() + 1e-9) + 1e-9) << "off the chart, joint " << j;
+      // the double reference's gradient is the same
+      std::vector<Quat<double>> pose = chart_pose_of(spec, coords[f]);
+      std::vector<Vec4<double>> reference(pose.size());
+      scalar::energy_and_gradient<double>(skel, Params{}, pose.data(), reference.data());
+      EXPECT_NEAR(reference[static_cast<std::size_t>(j)].dot(t) * c * c / kSlideChartLength, fd, 1e-6 * std::abs(fd) + 1e-9);
+      ++compared;
+      pulled += std::abs(fd) > 1e-4 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(conditioned, frames * 3 / 4);
+  EXPECT_EQ(compared, conditioned * 3);
+  EXPECT_GT(pulled, frames / 4);  // many slides were on a penetrating subtree
+}
+
+void expect_repair_keeps_slides_in_range(Method method) {
+  std::mt19937 rng(87 + static_cast<unsigned>(method));
+  const float limit = 1.2f;
+  const SkeletonSpec spec = slide_robot(rng, limit);
+  Params params;
+  params.method = method;
+  const Skeleton skel = build_skeleton(spec, params);
+  const int frames = 48;
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < frames; ++f) poses.push_back(to_float(chart_pose_of(spec, colliding_slide_coordinates(spec, skel, rng, limit))));
+  const std::vector<float> input = fixtures::to_wxyz(poses);
+  std::vector<float> output = input;
+  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
+  BatchEngine engine(params, skel.num_joints, 32);
+  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
+  engine.repair(skel, output, stats, before, after);
+  const std::size_t joints = spec.joint_parent.size();
+  double largest_move = 0.0;
+  int lowered = 0;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
+    lowered += stats[f].after.total < stats[f].before.total ? 1 : 0;
+    for (std::size_t j = 1; j < joints; ++j) {
+      const JointDof& d = spec.joint_dof[j];
+      if (d.type != DofType::slide) continue;
+      const float* q = &output[(f * joints + j) * 4];
+      const double now = slide_chart_position(d, q), was = slide_chart_position(d, &input[(f * joints + j) * 4]);
+      EXPECT_GE(now, double(d.lower) - 1e-6) << "joint " << j << " frame " << f;
+      EXPECT_LE(now, double(d.upper) + 1e-6) << "joint " << j << " frame " << f;
+      // on the chart: the quaternion of that position, to float rounding
+      const std::array<double, 4> back = slide_chart_rotation(d, now);
+      const double sign = back[0] * double(q[0]) + back[1] * double(q[1]) + back[2] * double(q[2]) + back[3] * double(q[3]) < 0 ? -1.0 : 1.0;
+      for (std::size_t c = 0; c < 4; ++c) EXPECT_NEAR(sign * back[c], double(q[c]), 2e-6) << "joint " << j << " frame " << f;
+      largest_move = std::max(largest_move, std::abs(now - was));
+    }
+    EXPECT_EQ(std::memcmp(&output[f * joints * 4], &input[f * joints * 4], 4 * sizeof(float)), 0) << "the root moved";
+  }
+  EXPECT_GT(largest_move, 1e-3) << "no slide took part in the repair";
+  EXPECT_GT(lowered, frames / 2) << method_name(method);
+}
+
+TEST(JointSpace, SeedRepairMovesSlidesWithinTheirRanges) { expect_repair_keeps_slides_in_range(Method::seed); }
+TEST(JointSpace, SeparateRepairMovesSlidesWithinTheirRanges) { expect_repair_keeps_slides_in_range(Method::separate); }
+
+TEST(JointSpace, BatchedSeedRepairWithSlidesMatchesTheScalarReference) {
+  std::mt19937 rng(89);
+  const float limit = 1.5f;
+  const SkeletonSpec spec = slide_robot(rng, limit);
+  const Skeleton skel = build_skeleton(spec, Params{});
+  std::vector<std::vector<Quat<float>>> poses;
+  for (int f = 0; f < 32; ++f) poses.push_back(to_float(chart_pose_of(spec, colliding_slide_coordinates(spec, skel, rng, limit))));
+  EXPECT_GT(expect_batched_seed_matches_scalar(spec, poses, false), 1e-2);
 }
 
 }  // namespace

@@ -57,7 +57,7 @@ struct WorldPose {
   std::vector<Mat3> rot;   // [J]
 };
 
-// `angle` per skeleton joint name (hinges; absent: 0); the root at root_pos with rotation root_rot
+// `angle` per skeleton joint name (hinges: radians, slides: meters; absent: 0); the root at root_pos with rotation root_rot
 inline WorldPose robot_fk(const engine::SkeletonSpec& s, const std::map<std::string, double>& angle,
                           const Vec3d& root_pos = {0, 0, 0}, const Mat3& root_rot = mat_identity()) {
   const std::size_t J = s.joint_name.size();
@@ -78,7 +78,14 @@ inline WorldPose robot_fk(const engine::SkeletonSpec& s, const std::map<std::str
       const double q = it == angle.end() ? 0.0 : it->second;
       local = mat_mul(local, mat_axis_angle({d.axis[0], d.axis[1], d.axis[2]}, q));
     }
-    const Vec3d off{s.joint_offset[3 * j], s.joint_offset[3 * j + 1], s.joint_offset[3 * j + 2]};
+    Vec3d off{s.joint_offset[3 * j], s.joint_offset[3 * j + 1], s.joint_offset[3 * j + 2]};
+    if (d.type == engine::DofType::slide) {
+      // the child moves by the position along the axis, in the joint's frame
+      const auto it = angle.find(s.joint_name[j]);
+      const double q = it == angle.end() ? 0.0 : it->second;
+      const Vec3d along = mat_apply(local, {d.axis[0], d.axis[1], d.axis[2]});
+      for (int k = 0; k < 3; ++k) off[k] += q * along[k];
+    }
     const Vec3d r = mat_apply(w.rot[p], off);
     w.pos[j] = {w.pos[p][0] + r[0], w.pos[p][1] + r[1], w.pos[p][2] + r[2]};
     w.rot[j] = mat_mul(w.rot[p], local);

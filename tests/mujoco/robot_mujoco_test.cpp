@@ -1,7 +1,8 @@
 // declash's robot FK against MuJoCo's own (libmujoco, Debian libmujoco-dev 2.2.2): the same MJCF loaded
-// with mj_loadXML and read with io::read_mjcf, random qpos within the ranges, mj_kinematics; every
-// joint anchor (xanchor), every body origin (xpos) and both ends of every collision capsule (from
-// geom_xpos / geom_xmat) agree to 1e-5 m. MuJoCo 2.2.2 predates some attributes of today's files
+// with mj_loadXML and read with io::read_mjcf, random qpos within the ranges (hinges and slides),
+// mj_kinematics; every joint anchor (xanchor, also by the engine's own FK with slides on their charts),
+// every body origin (xpos) and both ends of every collision capsule (from geom_xpos / geom_xmat) agree
+// to 1e-5 m. MuJoCo 2.2.2 predates some attributes of today's files
 // (actuatorfrcrange, <option ls_iterations>, <flag eulerdamp>, inheritrange; autolimits is off by default
 // in 2.2.2 and on today) and the mesh files are not in the data set: MuJoCo loads a copy without them,
 // without meshes and actuators, with autolimits="true" (none of which changes kinematics); declash reads
@@ -19,6 +20,8 @@
 #include <regex>
 #include <sstream>
 
+#include "engine/joint_dof.hpp"
+#include "engine/scalar_reference.hpp"
 #include "io/robot/mjcf_reader.hpp"
 #include "tests/io/robot_fk.hpp"
 #include "tests/support/mujoco_222.hpp"
@@ -54,11 +57,20 @@ const char* kForms = R"(<mujoco model="forms">
             <joint name="c1" class="arm" axis="0.3 0.4 0.5" limited="false"/>
             <geom name="c_sph" type="sphere" size="0.04" pos="0.05 0 0"/>
             <geom name="c_cyl" type="cylinder" size="0.02 0.05" euler="30 0 60"/>
+            <body name="e" pos="0.1 0 0.05" euler="0 30 0">
+              <joint name="e1" type="slide" axis="0.2 1 0.3" pos="0.01 0.02 0" range="-0.2 0.1"/>
+              <geom name="e_cap" type="capsule" fromto="0 0 0 0.1 0 0" size="0.02"/>
+              <body name="f" pos="0.1 0 0">
+                <joint name="f1" axis="0 0 1"/>
+                <geom name="f_sph" type="sphere" size="0.03"/>
+              </body>
+            </body>
           </body>
         </body>
       </body>
       <body name="d" pos="0 -0.2 0" euler="90 0 45">
         <joint name="d1" axis="0 0 1"/>
+        <joint name="d2" type="slide" axis="0.3 1 -0.2" pos="0.01 0 0.02" range="-0.1 0.15"/>
         <geom name="d_box" type="box" size="0.02 0.08 0.03" pos="0 0 0.1" axisangle="0 1 0 30"/>
         <geom name="d_zbox" type="box" size="0.02 0.03" fromto="0 0 0 0 0.1 -0.1"/>
       </body>
@@ -87,6 +99,29 @@ Loaded load(const fs::path& p) {
   return l;
 }
 
+// world joint positions by the engine's double-precision FK (engine/scalar_reference.hpp): each hinge's
+// rotation and each slide's chart quaternion from its coordinate (`angle` by joint name), the root at
+// root_pos turned by the quaternion (w, x, y, z)
+std::vector<Vec3d> engine_fk(const engine::SkeletonSpec& s, const std::map<std::string, double>& angle, const Vec3d& root_pos,
+                             double w, double x, double y, double z) {
+  const engine::Skeleton skel = engine::build_skeleton(s, engine::Params{});
+  std::vector<engine::scalar::Quat<double>> pose(s.joint_name.size(), engine::scalar::Quat<double>::Identity());
+  pose[0] = engine::scalar::Quat<double>(w, x, y, z).normalized();
+  for (std::size_t j = 1; j < pose.size(); ++j) {
+    const engine::JointDof& d = s.joint_dof[j];
+    const auto it = angle.find(s.joint_name[j]);
+    const double q = it == angle.end() ? 0.0 : it->second;
+    const std::array<double, 4> r = d.type == engine::DofType::slide ? engine::slide_chart_rotation(d, q) : engine::joint_local_rotation(d, &q);
+    pose[j] = engine::scalar::Quat<double>(r[0], r[1], r[2], r[3]);
+  }
+  std::vector<engine::scalar::Vec3<double>> pos(pose.size());
+  std::vector<engine::scalar::Quat<double>> world(pose.size());
+  engine::scalar::forward_kinematics<double>(skel, pose.data(), {root_pos[0], root_pos[1], root_pos[2]}, pos.data(), world.data());
+  std::vector<Vec3d> out;
+  for (const auto& p : pos) out.push_back({p.x(), p.y(), p.z()});
+  return out;
+}
+
 // compares MuJoCo and declash on `trials` random configurations; returns the largest difference
 double compare(const mjModel* m, const io::RobotModel& robot, int trials, unsigned seed) {
   const engine::SkeletonSpec& s = robot.skeleton;
@@ -99,6 +134,7 @@ double compare(const mjModel* m, const io::RobotModel& robot, int trials, unsign
     std::map<std::string, double> angle;
     Vec3d root{0, 0, 0};
     test::Mat3 root_rot = test::mat_identity();
+    double root_q[4] = {1.0, 0.0, 0.0, 0.0};
     for (int j = 0; j < m->njnt; ++j) {
       const int a = m->jnt_qposadr[j];
       if (m->jnt_type[j] == mjJNT_FREE) {
@@ -107,9 +143,11 @@ double compare(const mjModel* m, const io::RobotModel& robot, int trials, unsign
         mju_normalize4(q);
         for (int k = 0; k < 4; ++k) d->qpos[a + 3 + k] = q[k];
         root_rot = test::mat_from_quat(q[0], q[1], q[2], q[3]);
-      } else if (m->jnt_type[j] == mjJNT_HINGE) {
+        std::copy_n(q, 4, root_q);
+      } else if (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE) {
         const bool limited = m->jnt_limited[j] != 0;
-        const double lo = limited ? m->jnt_range[2 * j] : -kPi, hi = limited ? m->jnt_range[2 * j + 1] : kPi;
+        const double reach = m->jnt_type[j] == mjJNT_HINGE ? kPi : 0.3;
+        const double lo = limited ? m->jnt_range[2 * j] : -reach, hi = limited ? m->jnt_range[2 * j + 1] : reach;
         d->qpos[a] = lo + (hi - lo) * 0.5 * (unit(rng) + 1.0);
         angle[mj_id2name(m, mjOBJ_JOINT, j)] = d->qpos[a];
       }
@@ -121,13 +159,20 @@ double compare(const mjModel* m, const io::RobotModel& robot, int trials, unsign
       worst = std::max(worst, diff);
       EXPECT_LT(diff, 1e-5) << what << " trial " << trial;
     };
-    // joint anchors: the skeleton joint of each hinge
+    // the engine's own FK (the double reference, slides on their charts) from the same coordinates
+    const std::vector<Vec3d> engine_pos = engine_fk(s, angle, root, root_q[0], root_q[1], root_q[2], root_q[3]);
+    // joint anchors: the skeleton joint of each hinge and slide
     for (int j = 0; j < m->njnt; ++j) {
-      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
       const int ours = test::joint_index(s, mj_id2name(m, mjOBJ_JOINT, j));
       EXPECT_GE(ours, 0) << mj_id2name(m, mjOBJ_JOINT, j);
       if (ours < 0) continue;
-      check(w.pos[ours], d->xanchor + 3 * j, std::string("anchor of ") + mj_id2name(m, mjOBJ_JOINT, j));
+      // MuJoCo places a slide's anchor before its own travel; declash's joint node moves with it
+      mjtNum anchor[3];
+      const mjtNum travel = m->jnt_type[j] == mjJNT_SLIDE ? d->qpos[m->jnt_qposadr[j]] - m->qpos0[m->jnt_qposadr[j]] : 0.0;
+      for (int k = 0; k < 3; ++k) anchor[k] = d->xanchor[3 * j + k] + travel * d->xaxis[3 * j + k];
+      check(w.pos[ours], anchor, std::string("anchor of ") + mj_id2name(m, mjOBJ_JOINT, j));
+      check(engine_pos[static_cast<std::size_t>(ours)], anchor, std::string("engine FK, anchor of ") + mj_id2name(m, mjOBJ_JOINT, j));
     }
     // body origins: the root's, or the last joint's node moved back by the joint's anchor
     for (int b = 1; b < m->nbody; ++b) {
