@@ -22,6 +22,45 @@
 namespace declash::engine::DECLASH_KERNEL_NS {
 namespace {
 
+// lane f of a child joint: x = x_p + R_p t (t per lane) and R = R_p L, R_p and the parent's x read from
+// their columns (`n` apart), L row-major
+inline void store_child(const float* __restrict parent_rotation, const float* __restrict parent_position,
+                        float tx, float ty, float tz, const float (&l)[9], float* __restrict rotation,
+                        float* __restrict position, std::size_t f, std::size_t n) {
+  const float p00 = parent_rotation[0 * n + f], p01 = parent_rotation[1 * n + f], p02 = parent_rotation[2 * n + f];
+  const float p10 = parent_rotation[3 * n + f], p11 = parent_rotation[4 * n + f], p12 = parent_rotation[5 * n + f];
+  const float p20 = parent_rotation[6 * n + f], p21 = parent_rotation[7 * n + f], p22 = parent_rotation[8 * n + f];
+
+  // x_j = x_p + R_p t_j
+  position[0 * n + f] = parent_position[0 * n + f] + (p00 * tx + p01 * ty + p02 * tz);
+  position[1 * n + f] = parent_position[1 * n + f] + (p10 * tx + p11 * ty + p12 * tz);
+  position[2 * n + f] = parent_position[2 * n + f] + (p20 * tx + p21 * ty + p22 * tz);
+
+  // R_j = R_p L
+  rotation[0 * n + f] = p00 * l[0] + p01 * l[3] + p02 * l[6];
+  rotation[1 * n + f] = p00 * l[1] + p01 * l[4] + p02 * l[7];
+  rotation[2 * n + f] = p00 * l[2] + p01 * l[5] + p02 * l[8];
+  rotation[3 * n + f] = p10 * l[0] + p11 * l[3] + p12 * l[6];
+  rotation[4 * n + f] = p10 * l[1] + p11 * l[4] + p12 * l[7];
+  rotation[5 * n + f] = p10 * l[2] + p11 * l[5] + p12 * l[8];
+  rotation[6 * n + f] = p20 * l[0] + p21 * l[3] + p22 * l[6];
+  rotation[7 * n + f] = p20 * l[1] + p21 * l[4] + p22 * l[7];
+  rotation[8 * n + f] = p20 * l[2] + p21 * l[5] + p22 * l[8];
+}
+
+// the rotation matrix (row-major) of q / |q|, Eigen's toRotationMatrix of the unit quaternion, with the
+// normalisation folded into the factor 2 / |q|^2: no square root
+inline void rotation_matrix(float w, float x, float y, float z, float (&l)[9]) {
+  const float scale = 2.0f / (w * w + x * x + y * y + z * z);
+  const float x2 = scale * x, y2 = scale * y, z2 = scale * z;
+  const float wx = x2 * w, wy = y2 * w, wz = z2 * w;
+  const float xx = x2 * x, xy = y2 * x, xz = z2 * x;
+  const float yy = y2 * y, yz = z2 * y, zz = z2 * z;
+  l[0] = 1.0f - (yy + zz), l[1] = xy - wz, l[2] = xz + wy;
+  l[3] = xy + wz, l[4] = 1.0f - (xx + zz), l[5] = yz - wx;
+  l[6] = xz - wy, l[7] = yz + wx, l[8] = 1.0f - (xx + yy);
+}
+
 // one joint's rotation and position for every lane, from its parent's; columns are `lanes` apart
 void fk_joint(const float* __restrict q, const float* __restrict parent_rotation,
               const float* __restrict parent_position, float tx, float ty, float tz,
@@ -33,37 +72,9 @@ void fk_joint(const float* __restrict q, const float* __restrict parent_rotation
   const float* qz = q + 3 * n;
   #pragma GCC ivdep  // lanes are independent: column k of lane f is only ever read or written by lane f
   for (std::size_t f = 0; f < n; ++f) {
-    // the rotation matrix of q / |q| (Eigen's toRotationMatrix of the unit quaternion), with the
-    // normalisation folded into the factor 2 / |q|^2: no square root
-    const float scale = 2.0f / (qw[f] * qw[f] + qx[f] * qx[f] + qy[f] * qy[f] + qz[f] * qz[f]);
-    const float w = qw[f], x = qx[f], y = qy[f], z = qz[f];
-    const float x2 = scale * x, y2 = scale * y, z2 = scale * z;
-    const float wx = x2 * w, wy = y2 * w, wz = z2 * w;
-    const float xx = x2 * x, xy = y2 * x, xz = z2 * x;
-    const float yy = y2 * y, yz = z2 * y, zz = z2 * z;
-    const float l00 = 1.0f - (yy + zz), l01 = xy - wz, l02 = xz + wy;
-    const float l10 = xy + wz, l11 = 1.0f - (xx + zz), l12 = yz - wx;
-    const float l20 = xz - wy, l21 = yz + wx, l22 = 1.0f - (xx + yy);
-
-    const float p00 = parent_rotation[0 * n + f], p01 = parent_rotation[1 * n + f], p02 = parent_rotation[2 * n + f];
-    const float p10 = parent_rotation[3 * n + f], p11 = parent_rotation[4 * n + f], p12 = parent_rotation[5 * n + f];
-    const float p20 = parent_rotation[6 * n + f], p21 = parent_rotation[7 * n + f], p22 = parent_rotation[8 * n + f];
-
-    // x_j = x_p + R_p t_j
-    position[0 * n + f] = parent_position[0 * n + f] + (p00 * tx + p01 * ty + p02 * tz);
-    position[1 * n + f] = parent_position[1 * n + f] + (p10 * tx + p11 * ty + p12 * tz);
-    position[2 * n + f] = parent_position[2 * n + f] + (p20 * tx + p21 * ty + p22 * tz);
-
-    // R_j = R_p L
-    rotation[0 * n + f] = p00 * l00 + p01 * l10 + p02 * l20;
-    rotation[1 * n + f] = p00 * l01 + p01 * l11 + p02 * l21;
-    rotation[2 * n + f] = p00 * l02 + p01 * l12 + p02 * l22;
-    rotation[3 * n + f] = p10 * l00 + p11 * l10 + p12 * l20;
-    rotation[4 * n + f] = p10 * l01 + p11 * l11 + p12 * l21;
-    rotation[5 * n + f] = p10 * l02 + p11 * l12 + p12 * l22;
-    rotation[6 * n + f] = p20 * l00 + p21 * l10 + p22 * l20;
-    rotation[7 * n + f] = p20 * l01 + p21 * l11 + p22 * l21;
-    rotation[8 * n + f] = p20 * l02 + p21 * l12 + p22 * l22;
+    float l[9];
+    rotation_matrix(qw[f], qx[f], qy[f], qz[f], l);
+    store_child(parent_rotation, parent_position, tx, ty, tz, l, rotation, position, f, n);
   }
 }
 
@@ -76,15 +87,8 @@ void fk_slide_joint(const float* __restrict q, const float* h, const float* __re
   const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
   const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
   const float dx = h[kSlideDirection], dy = h[kSlideDirection + 1], dz = h[kSlideDirection + 2];
-  // the frame's rotation matrix, as fk_joint writes a quaternion's
-  const float scale = 2.0f / (f0 * f0 + f1 * f1 + f2 * f2 + f3 * f3);
-  const float x2 = scale * f1, y2 = scale * f2, z2 = scale * f3;
-  const float wx = x2 * f0, wy = y2 * f0, wz = z2 * f0;
-  const float xx = x2 * f1, xy = y2 * f1, xz = z2 * f1;
-  const float yy = y2 * f2, yz = z2 * f2, zz = z2 * f3;
-  const float l00 = 1.0f - (yy + zz), l01 = xy - wz, l02 = xz + wy;
-  const float l10 = xy + wz, l11 = 1.0f - (xx + zz), l12 = yz - wx;
-  const float l20 = xz - wy, l21 = yz + wx, l22 = 1.0f - (xx + yy);
+  float l[9];
+  rotation_matrix(f0, f1, f2, f3, l);
   // a chart quaternion within its reach has |F . q| >= cos(atan(100)) ~ 0.01; this only keeps a stray
   // lane (an invalid frame's identity) finite
   constexpr float kLeastCos = 1e-3f;
@@ -98,23 +102,8 @@ void fk_slide_joint(const float* __restrict q, const float* h, const float* __re
     const float s = a0 * qw[f] + a1 * qx[f] + a2 * qy[f] + a3 * qz[f];
     const float safe = c >= 0.0f ? lane_max(c, kLeastCos) : lane_min(c, -kLeastCos);
     const float travel = s / safe;
-    const float ux = tx + travel * dx, uy = ty + travel * dy, uz = tz + travel * dz;
-
-    const float p00 = parent_rotation[0 * n + f], p01 = parent_rotation[1 * n + f], p02 = parent_rotation[2 * n + f];
-    const float p10 = parent_rotation[3 * n + f], p11 = parent_rotation[4 * n + f], p12 = parent_rotation[5 * n + f];
-    const float p20 = parent_rotation[6 * n + f], p21 = parent_rotation[7 * n + f], p22 = parent_rotation[8 * n + f];
-    position[0 * n + f] = parent_position[0 * n + f] + (p00 * ux + p01 * uy + p02 * uz);
-    position[1 * n + f] = parent_position[1 * n + f] + (p10 * ux + p11 * uy + p12 * uz);
-    position[2 * n + f] = parent_position[2 * n + f] + (p20 * ux + p21 * uy + p22 * uz);
-    rotation[0 * n + f] = p00 * l00 + p01 * l10 + p02 * l20;
-    rotation[1 * n + f] = p00 * l01 + p01 * l11 + p02 * l21;
-    rotation[2 * n + f] = p00 * l02 + p01 * l12 + p02 * l22;
-    rotation[3 * n + f] = p10 * l00 + p11 * l10 + p12 * l20;
-    rotation[4 * n + f] = p10 * l01 + p11 * l11 + p12 * l21;
-    rotation[5 * n + f] = p10 * l02 + p11 * l12 + p12 * l22;
-    rotation[6 * n + f] = p20 * l00 + p21 * l10 + p22 * l20;
-    rotation[7 * n + f] = p20 * l01 + p21 * l11 + p22 * l21;
-    rotation[8 * n + f] = p20 * l02 + p21 * l12 + p22 * l22;
+    store_child(parent_rotation, parent_position, tx + travel * dx, ty + travel * dy, tz + travel * dz, l, rotation,
+                position, f, n);
   }
 }
 

@@ -21,23 +21,41 @@
 namespace declash::engine::DECLASH_KERNEL_NS {
 namespace {
 
+// A hinge's circle q = c F + s A (a hinge's, or a slide's chart), its constants loaded once per joint
+struct Circle {
+  float f0, f1, f2, f3, a0, a1, a2, a3;
+  explicit Circle(const float* h)
+      : f0(h[kHingeF]), f1(h[kHingeF + 1]), f2(h[kHingeF + 2]), f3(h[kHingeF + 3]),
+        a0(h[kHingeA]), a1(h[kHingeA + 1]), a2(h[kHingeA + 2]), a3(h[kHingeA + 3]) {}
+};
+
+// lane l's point on the circle and the circle's unit tangent there: (c, s) = (F . q, A . q), inv =
+// 1 / |(c, s)| (0 when q is a half turn off the circle), t = (c A - s F) inv
+struct CirclePoint {
+  float c, s, inv, t0, t1, t2, t3;
+};
+inline CirclePoint circle_point(const Circle& k, const float* __restrict q, std::size_t l, std::size_t n) {
+  const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
+  CirclePoint p{};
+  p.c = k.f0 * q0 + k.f1 * q1 + k.f2 * q2 + k.f3 * q3;
+  p.s = k.a0 * q0 + k.a1 * q1 + k.a2 * q2 + k.a3 * q3;
+  const float norm2 = p.c * p.c + p.s * p.s;
+  p.inv = norm2 > 0.0f ? 1.0f / lane_sqrt(norm2) : 0.0f;
+  p.t0 = (p.c * k.a0 - p.s * k.f0) * p.inv, p.t1 = (p.c * k.a1 - p.s * k.f1) * p.inv;
+  p.t2 = (p.c * k.a2 - p.s * k.f2) * p.inv, p.t3 = (p.c * k.a3 - p.s * k.f3) * p.inv;
+  return p;
+}
+
 void hinge_gradient(float* __restrict g, const float* __restrict q, const float* h, std::size_t n) {
-  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
-  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  const Circle circle(h);
   #pragma GCC ivdep
   for (std::size_t l = 0; l < n; ++l) {
-    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
-    const float c = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
-    const float s = a0 * q0 + a1 * q1 + a2 * q2 + a3 * q3;
-    const float norm2 = c * c + s * s;
-    const float inv = norm2 > 0.0f ? 1.0f / lane_sqrt(norm2) : 0.0f;
-    const float t0 = (c * a0 - s * f0) * inv, t1 = (c * a1 - s * f1) * inv;
-    const float t2 = (c * a2 - s * f2) * inv, t3 = (c * a3 - s * f3) * inv;
-    const float along = g[l] * t0 + g[n + l] * t1 + g[2 * n + l] * t2 + g[3 * n + l] * t3;
-    g[l] = along * t0;
-    g[n + l] = along * t1;
-    g[2 * n + l] = along * t2;
-    g[3 * n + l] = along * t3;
+    const CirclePoint p = circle_point(circle, q, l, n);
+    const float along = g[l] * p.t0 + g[n + l] * p.t1 + g[2 * n + l] * p.t2 + g[3 * n + l] * p.t3;
+    g[l] = along * p.t0;
+    g[n + l] = along * p.t1;
+    g[2 * n + l] = along * p.t2;
+    g[3 * n + l] = along * p.t3;
   }
 }
 
@@ -82,28 +100,23 @@ void hinge_project(float* __restrict q, const float* h, const std::int32_t* __re
 // gradient is dE/ds L / c^2 t, dE/ds = (R_p F axis) . F_j with F_j the force on the joint's subtree.
 void slide_gradient(float* __restrict g, const float* __restrict q, const float* h,
                     const float* __restrict parent_rotation, const float* __restrict force_sum, std::size_t n) {
-  const float f0 = h[kHingeF], f1 = h[kHingeF + 1], f2 = h[kHingeF + 2], f3 = h[kHingeF + 3];
-  const float a0 = h[kHingeA], a1 = h[kHingeA + 1], a2 = h[kHingeA + 2], a3 = h[kHingeA + 3];
+  const Circle circle(h);
   const float dx = h[kSlideDirection], dy = h[kSlideDirection + 1], dz = h[kSlideDirection + 2];  // L F axis
   #pragma GCC ivdep
   for (std::size_t l = 0; l < n; ++l) {
-    const float q0 = q[l], q1 = q[n + l], q2 = q[2 * n + l], q3 = q[3 * n + l];
-    const float c = f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3;
-    const float s = a0 * q0 + a1 * q1 + a2 * q2 + a3 * q3;
-    const float norm2 = c * c + s * s;
-    const float inv = norm2 > 0.0f ? 1.0f / lane_sqrt(norm2) : 0.0f;
-    const float cn = c * inv, sn = s * inv;
+    const CirclePoint p = circle_point(circle, q, l, n);
     // the direction in the root's frame, R_p (L F axis), R_p row-major
     const float wx = parent_rotation[0 * n + l] * dx + parent_rotation[1 * n + l] * dy + parent_rotation[2 * n + l] * dz;
     const float wy = parent_rotation[3 * n + l] * dx + parent_rotation[4 * n + l] * dy + parent_rotation[5 * n + l] * dz;
     const float wz = parent_rotation[6 * n + l] * dx + parent_rotation[7 * n + l] * dy + parent_rotation[8 * n + l] * dz;
     const float pull = wx * force_sum[l] + wy * force_sum[n + l] + wz * force_sum[2 * n + l];
-    const float cos2 = cn * cn;
+    const float cosine = p.c * p.inv;
+    const float cos2 = cosine * cosine;
     const float along = cos2 > 0.0f ? pull / cos2 : 0.0f;
-    g[l] = along * (cn * a0 - sn * f0);
-    g[n + l] = along * (cn * a1 - sn * f1);
-    g[2 * n + l] = along * (cn * a2 - sn * f2);
-    g[3 * n + l] = along * (cn * a3 - sn * f3);
+    g[l] = along * p.t0;
+    g[n + l] = along * p.t1;
+    g[2 * n + l] = along * p.t2;
+    g[3 * n + l] = along * p.t3;
   }
 }
 

@@ -104,6 +104,15 @@ TEST(JointSpace, HingeGradientMatchesCentralDifferencesInDouble) {
   EXPECT_GT(compared, frames * 10);
 }
 
+// A batch engine's repair of AoS frames (wxyz) in place with params; their stats
+std::vector<FrameStats> repair_in_place(const Skeleton& skel, const Params& params, std::vector<float>& frames) {
+  std::vector<FrameStats> stats(frames.size() / (4 * static_cast<std::size_t>(skel.num_joints)));
+  BatchEngine engine(params, skel.num_joints, 32);
+  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
+  engine.repair(skel, frames, stats, before, after);
+  return stats;
+}
+
 void expect_repair_stays_in_joint_space(Method method) {
   std::mt19937 rng(31 + static_cast<unsigned>(method));
   const float limit = 1.2f;
@@ -116,10 +125,7 @@ void expect_repair_stays_in_joint_space(Method method) {
   for (int f = 0; f < frames; ++f) poses.push_back(to_float(pose_of(spec, colliding_angles(spec, skel, rng, limit))));
   const std::vector<float> input = fixtures::to_wxyz(poses);
   std::vector<float> output = input;
-  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
-  BatchEngine engine(params, skel.num_joints, 32);
-  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
-  engine.repair(skel, output, stats, before, after);
+  const std::vector<FrameStats> stats = repair_in_place(skel, params, output);
   int repaired = 0, lowered = 0;
   const std::size_t joints = spec.joint_parent.size();
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
@@ -161,10 +167,7 @@ double expect_batched_seed_matches_scalar(const SkeletonSpec& spec, const std::v
   const Skeleton skel = build_skeleton(spec, params);
   const int frames = static_cast<int>(poses.size());
   std::vector<float> output = fixtures::to_wxyz(poses);
-  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
-  BatchEngine engine(params, skel.num_joints, 32);
-  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
-  engine.repair(skel, output, stats, before, after);
+  repair_in_place(skel, params, output);
   double largest_move = 0.0;
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
     std::vector<Quat<float>> reference = poses[f];
@@ -302,10 +305,7 @@ void expect_repair_keeps_balls_in_cones(Method method) {
     double& largest = s == &spec ? largest_limited : largest_unlimited;
     const Skeleton k = build_skeleton(*s, params);
     std::vector<float> output = input;
-    std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
-    BatchEngine engine(params, k.num_joints, 32);
-    std::vector<std::int64_t> before(static_cast<std::size_t>(k.num_pairs()), 0), after(before);
-    engine.repair(k, output, stats, before, after);
+    const std::vector<FrameStats> stats = repair_in_place(k, params, output);
     const std::size_t joints = spec.joint_parent.size();
     for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
       if (s == &spec) repaired += stats[f].status == FrameStatus::repaired ? 1 : 0;
@@ -426,20 +426,33 @@ std::vector<Eigen::Vector3d> slide_fk(const SkeletonSpec& spec, const std::vecto
   return x;
 }
 
-TEST(JointSpace, SlideForwardKinematicsMovesTheChildAlongTheAxis) {
-  std::mt19937 rng(83);
-  const float limit = 1.2f;
-  const SkeletonSpec spec = slide_robot(rng, limit);
-  const Skeleton skel = build_skeleton(spec, Params{});
-  const int frames = 24;
+// colliding frames of the slide robot: their coordinates and the engine's poses of them
+struct SlideFrames {
+  SkeletonSpec spec;
+  Skeleton skel;
   std::vector<std::vector<double>> coords;
   std::vector<std::vector<Quat<float>>> poses;
+};
+SlideFrames slide_frames(unsigned seed, int frames) {
+  std::mt19937 rng(seed);
+  const float limit = 1.2f;
+  SlideFrames out{slide_robot(rng, limit), {}, {}, {}};
+  out.skel = build_skeleton(out.spec, Params{});
   for (int f = 0; f < frames; ++f) {
-    coords.push_back(colliding_slide_coordinates(spec, skel, rng, limit));
-    poses.push_back(to_float(chart_pose_of(spec, coords.back())));
+    out.coords.push_back(colliding_slide_coordinates(out.spec, out.skel, rng, limit));
+    out.poses.push_back(to_float(chart_pose_of(out.spec, out.coords.back())));
   }
+  return out;
+}
+
+TEST(JointSpace, SlideForwardKinematicsMovesTheChildAlongTheAxis) {
+  const int frames = 24;
+  const SlideFrames sf = slide_frames(83, frames);
+  const SkeletonSpec& spec = sf.spec;
+  const Skeleton& skel = sf.skel;
+  const std::vector<std::vector<double>>& coords = sf.coords;
   fixtures::KernelHarness h(skel, Params{}, frames);
-  h.gather(fixtures::to_wxyz(poses), frames);
+  h.gather(fixtures::to_wxyz(sf.poses), frames);
   h.fk();
   double largest_slide = 0.0;
   for (std::size_t f = 0; f < static_cast<std::size_t>(frames); ++f) {
@@ -482,19 +495,13 @@ bool contacts_well_conditioned(const Skeleton& skel, const std::vector<Quat<doub
 }
 
 TEST(JointSpace, SlideGradientMatchesCentralDifferencesInDouble) {
-  std::mt19937 rng(85);
-  const float limit = 1.2f;
-  const SkeletonSpec spec = slide_robot(rng, limit);
-  const Skeleton skel = build_skeleton(spec, Params{});
   const int frames = 48;
-  std::vector<std::vector<double>> coords;
-  std::vector<std::vector<Quat<float>>> poses;
-  for (int f = 0; f < frames; ++f) {
-    coords.push_back(colliding_slide_coordinates(spec, skel, rng, limit));
-    poses.push_back(to_float(chart_pose_of(spec, coords.back())));
-  }
+  const SlideFrames sf = slide_frames(85, frames);
+  const SkeletonSpec& spec = sf.spec;
+  const Skeleton& skel = sf.skel;
+  const std::vector<std::vector<double>>& coords = sf.coords;
   fixtures::KernelHarness h(skel, Params{}, frames);
-  h.gather(fixtures::to_wxyz(poses), frames);
+  h.gather(fixtures::to_wxyz(sf.poses), frames);
   h.fk();
   h.energy_gradient();
   int compared = 0, pulled = 0, conditioned = 0;
@@ -547,10 +554,7 @@ void expect_repair_keeps_slides_in_range(Method method) {
   for (int f = 0; f < frames; ++f) poses.push_back(to_float(chart_pose_of(spec, colliding_slide_coordinates(spec, skel, rng, limit))));
   const std::vector<float> input = fixtures::to_wxyz(poses);
   std::vector<float> output = input;
-  std::vector<FrameStats> stats(static_cast<std::size_t>(frames));
-  BatchEngine engine(params, skel.num_joints, 32);
-  std::vector<std::int64_t> before(static_cast<std::size_t>(skel.num_pairs()), 0), after(before);
-  engine.repair(skel, output, stats, before, after);
+  const std::vector<FrameStats> stats = repair_in_place(skel, params, output);
   const std::size_t joints = spec.joint_parent.size();
   double largest_move = 0.0;
   int lowered = 0;
