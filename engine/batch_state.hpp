@@ -46,7 +46,7 @@ struct BatchModel {
   // joint-space repair (engine/joint_dof.hpp): how each joint may move, or null when every joint is a
   // ball. A hinge's rotations are the great circle q = c F + s A of R^4 (F its frame, A = F * (0, axis)),
   // its range an arc of it; a ball with a range turns at most that angle from its frame F (a cone); a
-  // fixed (or slide) joint keeps its frame F.
+  // slide rides such a circle too, its chart (FK reads its position from it); a fixed joint keeps F.
   const std::int32_t* joint_motion = nullptr;     // [J] JointMotion
   const float* joint_constants = nullptr;         // [J][kJointFloats] (engine/joint_dof.hpp, joint_constants)
 
