@@ -21,10 +21,10 @@
 #include "cli/report.hpp"
 #include "engine/batch_engine.hpp"
 #include "engine/motion_metrics.hpp"
-#include "engine/pipeline/slide_charts.hpp"
 #include "engine/pipeline/clip_segments.hpp"
 #include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
+#include "engine/pipeline/slide_charts.hpp"
 #include "io/error.hpp"
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
@@ -235,8 +235,9 @@ void run(CompareOptions& o) {
     swapped = true;
   }
   // a robot's slides on their charts (engine/pipeline/slide_charts.hpp), so the metrics' FK moves them
+  const engine::SlideCharts slides(first.header().skeleton);
   std::vector<float> kept;
-  for (engine::FrameBlock* frames : {&first_frames, &second_frames}) engine::SlideCharts(first.header().skeleton).put_on(*frames, kept);
+  for (engine::FrameBlock* frames : {&first_frames, &second_frames}) slides.put_on(*frames, kept);
   CompareOptions named = o;
   if (swapped) {
     spdlog::warn("{} is the repair of {}: the files were given in swapped order; comparing {} -> {}", o.original,
