@@ -169,7 +169,7 @@ void run(PairsOptions& o) {
   const engine::MotionHeader& header = reader.header();
 
   ResolvedModel model = resolve_model(o.model, header.skeleton, o.run.params, true);
-  add_rigid_pairs(reader, model, o.run.params);
+  add_rigid_pairs(reader, model, o.run.params, o.run.threads);
   const engine::Skeleton skel = engine::build_skeleton(model.skeleton, o.run.params, model.rules);
 
   // how often each non-adjacent pair collides: one check with only the adjacency rule (and no-shape pairs out)

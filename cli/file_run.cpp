@@ -45,7 +45,7 @@ engine::RunSummary run_file(const FileRun& o) {
   RunOptions run = o.run;
   const bool seed_method = o.repair && run.params.method == engine::Method::seed;
   ResolvedModel model = resolve_model(o.model, reader.header().skeleton, run.params, !seed_method);
-  add_rigid_pairs(reader, model, run.params);
+  add_rigid_pairs(reader, model, run.params, run.threads);
 
   io::WriteOptions write_options;
   write_options.mode = o.repair ? io::WriteMode::repaired : io::WriteMode::stats_only;

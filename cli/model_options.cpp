@@ -1,5 +1,7 @@
 #include "cli/model_options.hpp"
 
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -25,6 +27,18 @@ std::string join_first(const std::vector<std::string>& names, std::size_t limit)
   for (std::size_t i = 0; i < names.size() && i < limit; ++i) out += (i ? ", " : "") + names[i];
   if (names.size() > limit) out += ", ... (" + std::to_string(names.size()) + " in all)";
   return out;
+}
+
+// One frame at each of `at` into blocks: started in order (the source's serial part), finished on
+// `threads` threads (0: all cores), since on a compressed file each sample inflates a chunk of its own
+std::vector<engine::FrameBlock> read_samples(engine::FrameSource& source, const std::vector<std::int64_t>& at, int threads) {
+  std::vector<engine::FrameBlock> blocks(at.size());
+  for (std::size_t i = 0; i < at.size(); ++i) source.start_read(at[i], 1, blocks[i]);
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t i) { source.finish_read(blocks[i]); });
+  });
+  return blocks;
 }
 
 }  // namespace
@@ -96,7 +110,7 @@ ResolvedModel resolve_model(const ModelOptions& o, const engine::SkeletonSpec& f
   return out;
 }
 
-void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const engine::Params& params) {
+void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const engine::Params& params, int threads) {
   if (!model.rules.degenerate) return;  // the new defaults are off (--keep-rest-overlaps, --method seed)
   engine::Params all = params;
   all.exclude_rest_overlaps = false;
@@ -106,12 +120,10 @@ void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const en
   engine::PairDistanceRange range(skel, kTolerance);
   const std::int64_t frames = source.header().num_frames;
   const std::int64_t samples = std::min<std::int64_t>(frames, 256);
-  engine::FrameBlock block;
+  std::vector<std::int64_t> at;
+  for (std::int64_t i = 0; i < samples; ++i) at.push_back(i * frames / samples);
   try {
-    for (std::int64_t i = 0; i < samples; ++i) {
-      source.read(i * frames / samples, 1, block);
-      range.add_frame(block.local_rotation.data());
-    }
+    for (const engine::FrameBlock& block : read_samples(source, at, threads)) range.add_frame(block.local_rotation.data());
   } catch (const io::Error&) {
     return;  // a bad frame: the run itself reports it, naming the first one, as without this sample
   }

@@ -47,7 +47,8 @@ ResolvedModel resolve_model(const ModelOptions& options, const engine::SkeletonS
 
 // Rigid attachments from the data: samples up to 256 frames spread over the source; a pair whose
 // distance stays within 1 mm and whose shapes overlap in all of them goes to model.rules.rigid. A sample
-// in which most pairs do not move (a static clip) decides nothing. Only with the new defaults.
-void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const engine::Params& params);
+// in which most pairs do not move (a static clip) decides nothing. Only with the new defaults. The
+// samples are read on `threads` threads (0: all cores).
+void add_rigid_pairs(engine::FrameSource& source, ResolvedModel& model, const engine::Params& params, int threads);
 
 }  // namespace declash::cli

@@ -582,6 +582,11 @@ Hdf5Reader::Hdf5Reader(const std::string& path, bool direct_rotations) : impl_(s
   }
   if (direct_rotations)
     impl.direct = DirectRotations::try_open(path, impl.rotation.get(), header.num_frames, static_cast<int>(joints));
+  // with the quaternions read directly, float32 translations are too: their inflate then runs on the
+  // workers as well (finish_read hashes them first, as start_read would have)
+  if (impl.direct && impl.rotation_bytes == 4 && impl.translation_bytes == 4)
+    impl.direct_translation = DirectRotations::try_open(path, impl.translation.get(), "/frames/root_translation",
+                                                        header.num_frames, 3);
 
   read_clips(v, header, stored_skeleton);
   header.stored_skeleton_hash = stored_skeleton.value();
@@ -650,24 +655,6 @@ void xyzw_to_wxyz(float* q, std::size_t quats) {
   }
 }
 
-}  // namespace
-
-// Frames are hashed as stored (engine/pipeline/input_checksum.hpp) and handed to the engine as float32
-// (w, x, y, z). float32 rotations are hashed and reordered here, in the parallel stage (after the pread
-// of a direct read); float64 ones were already hashed and narrowed by start_read.
-void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
-  const Impl& impl = *impl_;
-  if (out.count == 0 || impl.rotation_bytes == 8) return;
-  if (impl.direct) impl.direct->read(out.begin, out.count, out.local_rotation.data());
-  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
-  for (std::size_t f = 0; f < static_cast<std::size_t>(out.count); ++f)
-    out.stored_hash[f] = engine::InputChecksum::frame_hash(out.local_rotation.data() + f * per_frame,
-                                                           per_frame * sizeof(float), out.stored_hash[f]);
-  if (impl.quat_order == QuatOrder::xyzw)
-    xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
-}
-
-namespace {
 
 [[noreturn]] void reject_root_translation(const std::string& path, std::int64_t frame, const double* t) {
   char values[96];
@@ -677,7 +664,42 @@ namespace {
                                        (finite ? " does not fit float32 " : " is not finite ") + values);
 }
 
+// float32 root translations as read: each frame's hash starts from them; a non-finite one is refused
+void hash_and_check_translations(const std::string& path, engine::FrameBlock& out) {
+  const float* root = out.root_translation.data();
+  const auto frames = static_cast<std::size_t>(out.count);
+  for (std::size_t f = 0; f < frames; ++f)
+    out.stored_hash[f] = engine::InputChecksum::root_hash(root + 3 * f, 3 * sizeof(float));
+  for (std::size_t i = 0; i < 3 * frames; ++i) {
+    if (!std::isfinite(root[i])) {
+      const std::size_t f = i / 3;
+      const double t[3] = {static_cast<double>(root[3 * f]), static_cast<double>(root[3 * f + 1]),
+                          static_cast<double>(root[3 * f + 2])};
+      reject_root_translation(path, out.begin + static_cast<std::int64_t>(f), t);
+    }
+  }
+}
+
 }  // namespace
+
+// Frames are hashed as stored (engine/pipeline/input_checksum.hpp) and handed to the engine as float32
+// (w, x, y, z). float32 rotations are hashed and reordered here, in the parallel stage (after the pread
+// of a direct read); float64 ones were already hashed and narrowed by start_read.
+void Hdf5Reader::finish_read(engine::FrameBlock& out) const {
+  const Impl& impl = *impl_;
+  if (out.count == 0 || impl.rotation_bytes == 8) return;
+  if (impl.direct_translation) {
+    impl.direct_translation->read(out.begin, out.count, out.root_translation.data());
+    hash_and_check_translations(impl.path, out);
+  }
+  if (impl.direct) impl.direct->read(out.begin, out.count, out.local_rotation.data());
+  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
+  for (std::size_t f = 0; f < static_cast<std::size_t>(out.count); ++f)
+    out.stored_hash[f] = engine::InputChecksum::frame_hash(out.local_rotation.data() + f * per_frame,
+                                                           per_frame * sizeof(float), out.stored_hash[f]);
+  if (impl.quat_order == QuatOrder::xyzw)
+    xyzw_to_wxyz(out.local_rotation.data(), static_cast<std::size_t>(out.count) * static_cast<std::size_t>(impl.header.num_joints()));
+}
 
 void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) {
   Impl& impl = *impl_;
@@ -712,20 +734,12 @@ void Hdf5Reader::start_read(std::int64_t begin, std::int64_t count, engine::Fram
     for (std::size_t i = 0; i < 3 * frames; ++i) root[i] = static_cast<float>(impl.wide[i]);  // IEEE nearest
     for (std::size_t f = 0; f < frames; ++f)
       out.stored_hash[f] = engine::InputChecksum::root_hash(&impl.wide[3 * f], 3 * sizeof(double));
-  } else {
+    for (std::size_t i = 0; i < 3 * frames; ++i)
+      if (!std::isfinite(root[i])) reject_root_translation(impl.path, begin + static_cast<std::int64_t>(i / 3), &impl.wide[i - i % 3]);
+  } else if (!impl.direct_translation) {
     read_frame_rows(impl.translation.get(), H5T_NATIVE_FLOAT, begin, count, 3, 1, 2, root, ErrorKind::bad_data,
                     translation_context);
-    for (std::size_t f = 0; f < frames; ++f)
-      out.stored_hash[f] = engine::InputChecksum::root_hash(root + 3 * f, 3 * sizeof(float));
-  }
-  for (std::size_t i = 0; i < 3 * frames; ++i) {
-    if (!std::isfinite(root[i])) {
-      const std::size_t f = i / 3;
-      double t[3];
-      for (std::size_t c = 0; c < 3; ++c)
-        t[c] = impl.translation_bytes == 8 ? impl.wide[3 * f + c] : static_cast<double>(root[3 * f + c]);
-      reject_root_translation(impl.path, begin + static_cast<std::int64_t>(f), t);
-    }
+    hash_and_check_translations(impl.path, out);
   }
 
   // rotations: float32 ones are hashed in finish_read; float64 ones are hashed and narrowed here

@@ -24,6 +24,8 @@ struct Hdf5Reader::Impl {
   FrameLayout layout;
   engine::MotionHeader header;
   std::unique_ptr<DirectRotations> direct;  // null: quaternions are read through libhdf5
+  // float32 root translations of a file whose quaternions are read directly; null: through libhdf5
+  std::unique_ptr<DirectRotations> direct_translation;
   std::size_t rotation_bytes = 4;           // stored element size of /frames/local_rotation: 4 or 8
   std::size_t translation_bytes = 4;        // and of /frames/root_translation
   std::vector<double> wide;                 // float64 rows being read (the serial read stage only)

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     engine::FrameBlock all;
     reader.read(0, frames, all);  // [N][J][4] wxyz float32
     cli::ResolvedModel model = cli::resolve_model(model_options, header.skeleton, options.params, true);
-    cli::add_rigid_pairs(reader, model, options.params);
+    cli::add_rigid_pairs(reader, model, options.params, options.threads);
     const engine::Skeleton skeleton =
         engine::build_skeleton(model.custom ? model.skeleton : header.skeleton, options.params, model.rules);
 

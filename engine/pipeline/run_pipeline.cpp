@@ -41,6 +41,13 @@ struct ShardSlot {
   std::atomic<bool> in_use{false};
 };
 
+// what a shard writes: its core, cut out of the frames read when context was read around it
+bool has_context(const ShardSlot& slot) { return slot.frames.begin != slot.begin || slot.frames.count != slot.count; }
+const FrameBlock& written_block(const ShardSlot& slot) { return has_context(slot) ? slot.core : slot.frames; }
+const std::vector<FrameStats>& written_stats(const ShardSlot& slot) {
+  return has_context(slot) ? slot.core_stats : slot.stats;
+}
+
 }  // namespace
 
 void accumulate_frame(ClipSummary& sum, const FrameStats& s) {
@@ -337,13 +344,12 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     source.finish_read(slot->frames);
     hash_core_frames(*slot, header.num_joints());
     runner.compute(*slot);
+    check_written_frames(written_block(*slot), written_stats(*slot), params);  // here, on the workers
     return slot;
   };
   auto write_stage = [&](ShardSlot* slot) {
-    const bool cut = slot->frames.begin != slot->begin || slot->frames.count != slot->count;
-    const FrameBlock& block = cut ? slot->core : slot->frames;
-    const std::vector<FrameStats>& stats = cut ? slot->core_stats : slot->stats;
-    check_written_frames(block, stats, params);
+    const FrameBlock& block = written_block(*slot);
+    const std::vector<FrameStats>& stats = written_stats(*slot);
     sink.write(block, stats);
     sink.input_hashes(slot->begin, slot->frame_hash);
     for (const std::uint64_t h : slot->frame_hash) checksum.add_frame_hash(h);

@@ -1,5 +1,5 @@
 #pragma once
-// The last line of defence of the write stage: a frame that was valid on input is never written with a
+// The last line of defence before the write stage (run on the workers, after a shard's compute): a frame that was valid on input is never written with a
 // NaN, an infinite value or a quaternion that the input validation would refuse. The engine's own
 // tests make this impossible; if a bug ever broke it, the run stops as an internal error (exit 70)
 // rather than writing a corrupt dataset.

@@ -276,7 +276,7 @@ py::dict run_on_arrays(const engine::SkeletonSpec& skeleton, const py::array& ro
   // the collision model as the CLI resolves it for a file: shapes, and pair rules with the same defaults
   const bool seed_method = repair && options.params.method == engine::Method::seed;
   cli::ResolvedModel model = cli::resolve_model(python_options.model, skeleton, options.params, !seed_method);
-  cli::add_rigid_pairs(source, model, options.params);
+  cli::add_rigid_pairs(source, model, options.params, options.threads);
   engine::RunSummary summary;
   if (direct) {
     const CheckOutputs outputs_of_check{status.mutable_data(), energy_before.mutable_data(), penetration_before.mutable_data()};

@@ -74,6 +74,53 @@ TEST(WrittenFrames, CheckRefusesNonFiniteOrNonUnitValuesInValidFrames) {
   }
 }
 
+// the check's branch-free pass against the plain rule of the header, value by value: random frames with
+// special values (NaN, infinities, zeros, huge and tiny components, the band's edges) in either mode
+bool plain_rule_accepts(const Written& w, int frame, const Params& params) {
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(w.block.root_translation[static_cast<std::size_t>(frame * 3 + c)])) return false;
+  const float low = 1.0f - params.quat_norm_tolerance, high = 1.0f + params.quat_norm_tolerance;
+  for (int j = 0; j < kJoints; ++j) {
+    const float* q = &w.block.local_rotation[static_cast<std::size_t>((frame * kJoints + j) * 4)];
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(q[c])) return false;
+    const float norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (params.renormalize ? !(norm > 0.0f && std::isfinite(norm)) : !(norm >= low && norm <= high)) return false;
+  }
+  return true;
+}
+
+TEST(WrittenFrames, CheckAcceptsExactlyWhatThePlainRuleAccepts) {
+  const float tol = Params{}.quat_norm_tolerance;
+  const float special[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                           -std::numeric_limits<float>::infinity(), 0.0f, -0.0f, 1e-30f, 1e-20f, 3e19f, 2e38f,
+                           std::numeric_limits<float>::denorm_min(), 1.0f - tol, 1.0f + tol,
+                           std::nextafter(1.0f + tol, 2.0f), std::nextafter(1.0f - tol, 0.0f), 5.0f, -1.0f};
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(std::size(special)) - 1), coin(0, 7);
+  int refused = 0, accepted = 0;
+  for (int round = 0; round < 4000; ++round) {
+    Written w;  // one frame of the three is disturbed: the other two stay identity
+    const int frame = round % 3;
+    for (int j = 0; j < kJoints; ++j)
+      if (coin(rng) == 0) w.joint(frame, j)[coin(rng) % 4] = special[pick(rng)];
+    if (coin(rng) == 0) w.block.root_translation[static_cast<std::size_t>(frame * 3 + coin(rng) % 3)] = special[pick(rng)];
+    for (const bool renormalize : {false, true}) {
+      Params params;
+      params.renormalize = renormalize;
+      const bool expected = plain_rule_accepts(w, frame, params);
+      const std::string got = refusal(w, params);
+      EXPECT_EQ(got.empty(), expected) << "round " << round << (renormalize ? " (renormalize): " : ": ") << got;
+      if (!expected) {
+        EXPECT_NE(got.find("frame " + std::to_string(100 + frame)), std::string::npos) << got;
+      }
+      (expected ? accepted : refused) += 1;
+    }
+  }
+  EXPECT_GT(refused, 1000);  // both outcomes were exercised
+  EXPECT_GT(accepted, 1000);
+}
+
 // valid poses at the edges of what the engine sees: q and -q, the band's edges, half turns, subnormal
 // components, every joint folded at random (deep collisions), large root translations
 MotionData extreme_poses(std::uint64_t seed, bool outside_band) {
