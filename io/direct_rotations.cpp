@@ -105,9 +105,13 @@ bool libhdf5_record(hid_t dataset, std::vector<hsize_t>& offset, std::int64_t k,
 // Every chunk's record, chunk k at k. libhdf5 1.10's H5Dget_chunk_info_by_coord iterates the index from
 // its first chunk per call (82 us a lookup at 9,766 chunks: 0.8 s per dataset), so the index is walked
 // once instead (io/hdf5_chunk_btree.hpp) and the walk trusted only when libhdf5 agrees: the first and
-// the last chunk's records exactly, and every chunk's stored size (H5Dget_chunk_storage_size, a true
-// index lookup). Otherwise, or for another index format, libhdf5 per chunk as before. False when a
-// chunk is not allocated.
+// the last chunk's records exactly, the stored size of every kSizeStride-th chunk
+// (H5Dget_chunk_storage_size, a true index lookup, but 1-5 us each: all 9,766 chunks of a 10 M-frame
+// file's two datasets were 50 ms of a check's fixed cost, twice), and the sum of all stored sizes
+// (H5Dget_storage_size, one pass over the index). Otherwise, or for another index format, libhdf5 per
+// chunk as before. False when a chunk is not allocated.
+constexpr std::int64_t kSizeStride = 16;
+
 bool chunk_records(int fd, std::uint64_t file_size, hid_t dataset, const std::vector<hsize_t>& chunk,
                    std::int64_t chunks, std::vector<IndexedChunk>& records) {
   const auto chunk_frames = static_cast<std::int64_t>(chunk[0]);
@@ -120,13 +124,17 @@ bool chunk_records(int fd, std::uint64_t file_size, hid_t dataset, const std::ve
   };
   bool walked = walk_chunk_btree(fd, file_size, dataset, chunk, static_cast<std::size_t>(chunks), records) &&
                 records.size() == static_cast<std::size_t>(chunks);
+  hsize_t walked_bytes = 0;
   for (std::int64_t k = 0; walked && k < chunks; ++k) {
-    hsize_t size = 0;
+    const IndexedChunk& r = records[static_cast<std::size_t>(k)];
     offset[0] = static_cast<hsize_t>(k * chunk_frames);
-    walked = records[static_cast<std::size_t>(k)].first_row == offset[0] &&
-             H5Dget_chunk_storage_size(dataset, offset.data(), &size) >= 0 && size == records[static_cast<std::size_t>(k)].bytes;
+    walked = r.first_row == offset[0];
+    walked_bytes += r.bytes;
+    hsize_t size = 0;
+    if (walked && k % kSizeStride == 0)
+      walked = H5Dget_chunk_storage_size(dataset, offset.data(), &size) >= 0 && size == r.bytes;
   }
-  if (walked && agrees(0) && agrees(chunks - 1)) return true;
+  if (walked && H5Dget_storage_size(dataset) == walked_bytes && agrees(0) && agrees(chunks - 1)) return true;
   records.resize(static_cast<std::size_t>(chunks));
   for (std::int64_t k = 0; k < chunks; ++k)
     if (!libhdf5_record(dataset, offset, k, chunk_frames, records[static_cast<std::size_t>(k)])) return false;

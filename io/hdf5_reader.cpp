@@ -641,6 +641,7 @@ void Hdf5Reader::read(std::int64_t begin, std::int64_t count, engine::FrameBlock
 }
 
 bool Hdf5Reader::reads_rotations_directly() const { return impl_->direct != nullptr; }
+bool Hdf5Reader::reads_translations_directly() const { return impl_->direct_translation != nullptr; }
 
 namespace {
 
@@ -670,7 +671,9 @@ void hash_and_check_translations(const std::string& path, engine::FrameBlock& ou
   const auto frames = static_cast<std::size_t>(out.count);
   for (std::size_t f = 0; f < frames; ++f)
     out.stored_hash[f] = engine::InputChecksum::root_hash(root + 3 * f, 3 * sizeof(float));
-  for (std::size_t i = 0; i < 3 * frames; ++i) {
+  int non_finite = 0;  // a pass without a branch per value (it vectorises), then the search for the culprit
+  for (std::size_t i = 0; i < 3 * frames; ++i) non_finite |= !(root[i] - root[i] == 0.0f);
+  for (std::size_t i = 0; non_finite != 0 && i < 3 * frames; ++i) {
     if (!std::isfinite(root[i])) {
       const std::size_t f = i / 3;
       const double t[3] = {static_cast<double>(root[3 * f]), static_cast<double>(root[3 * f + 1]),

@@ -44,12 +44,14 @@ class Hdf5Reader final : public engine::FrameSource {
   const engine::MotionHeader& header() const override;
   std::int64_t chunk_frames() const override;
   void read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) override;
-  // Where the file allows it (io/direct_rotations.hpp), start_read leaves the quaternions to
-  // finish_read, which reads them without libhdf5 and so can run on many threads at once.
+  // Where the file allows it (io/direct_rotations.hpp), start_read leaves the quaternions (and float32
+  // root translations) to finish_read, which reads them without libhdf5 and so can run on many threads
+  // at once.
   void start_read(std::int64_t begin, std::int64_t count, engine::FrameBlock& out) override;
   void finish_read(engine::FrameBlock& out) const override;
-  // Whether quaternions are read without libhdf5 (for tests and benchmarks).
+  // Whether quaternions, and float32 root translations, are read without libhdf5 (for tests and benchmarks).
   bool reads_rotations_directly() const;
+  bool reads_translations_directly() const;
 
   const std::string& path() const;
   QuatOrder quat_order() const;

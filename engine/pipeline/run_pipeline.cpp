@@ -344,7 +344,8 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     source.finish_read(slot->frames);
     hash_core_frames(*slot, header.num_joints());
     runner.compute(*slot);
-    check_written_frames(written_block(*slot), written_stats(*slot), params);  // here, on the workers
+    // on the workers; a check changes no frame and writes none, so only a repair has frames to check
+    if (options.repair) check_written_frames(written_block(*slot), written_stats(*slot), params);
     return slot;
   };
   auto write_stage = [&](ShardSlot* slot) {

@@ -148,9 +148,21 @@ TEST(DirectRotations, InflatedChunksEqualH5DreadBitForBit) {
           ASSERT_NE(direct, nullptr);
           expect_reads_equal_h5dread(*direct, d.dataset, frames, 3, 5);
         }
-        // and through the reader: the quaternions it hands out are the source's, reordered to wxyz
-        const Hdf5Reader reader(path);
+        // and through the reader: what it hands out, stored hashes included, is what it hands out when
+        // libhdf5 reads everything (read in two uneven pieces, the second starting inside a chunk)
+        Hdf5Reader reader(path);
         EXPECT_TRUE(reader.reads_rotations_directly());
+        EXPECT_TRUE(reader.reads_translations_directly());
+        Hdf5Reader through_libhdf5(path, false);
+        EXPECT_FALSE(through_libhdf5.reads_translations_directly());
+        for (const auto& [begin, count] : {std::pair<std::int64_t, std::int64_t>{0, 37}, {37, frames - 37}}) {
+          engine::FrameBlock mine, theirs;
+          reader.read(begin, count, mine);
+          through_libhdf5.read(begin, count, theirs);
+          EXPECT_EQ(mine.local_rotation, theirs.local_rotation);
+          EXPECT_EQ(mine.root_translation, theirs.root_translation);
+          EXPECT_EQ(mine.stored_hash, theirs.stored_hash);
+        }
       }
     }
   }
@@ -307,13 +319,14 @@ TEST(DirectRotations, OtherFiltersAreLeftToLibhdf5) {
 }
 
 TEST(DirectRotations, NonFiniteRootTranslationInAGzipFileIsRefusedNamingTheFrame) {
-  // the quaternions are inflated on the workers, the root translations still checked in the read stage
+  // the root translations are inflated and checked on the workers with the quaternions (finish_read)
   engine::MotionData data = compressible_motion(61, {50});
   data.frames.root_translation[3 * 37 + 1] = std::numeric_limits<float>::quiet_NaN();
   TempDir dir;
   const std::string path = write_motion(dir, data, 16, 4, true);
   Hdf5Reader reader(path);
   ASSERT_TRUE(reader.reads_rotations_directly());
+  ASSERT_TRUE(reader.reads_translations_directly());
   engine::FrameBlock block;
   reader.read(0, 32, block);
   try {
