@@ -14,7 +14,7 @@ find_package(ZLIB REQUIRED)
 # 2.1x zlib's inflate on these chunks, and libhdf5 would inflate on one core behind its lock; and .npz
 # members in one call each, with their CRC-32 (io/npz_reader)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
-target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE
+target_link_libraries(declash_io PUBLIC declash_engine PRIVATE HDF5::HDF5 PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE ${CMAKE_DL_LIBS}
                       declash_warnings)
 target_compile_definitions(declash_io PRIVATE
   DECLASH_VERSION="${PROJECT_VERSION}" DECLASH_GIT_COMMIT="${DECLASH_GIT_COMMIT}")

@@ -157,6 +157,8 @@ PartSink::~PartSink() {
   impl_->hashes.reset();  // before the writer abandons its file
 }
 
+void PartSink::prepare(const engine::FrameBlock& block) const { impl_->writer->prepare(block); }
+
 void PartSink::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {
   impl_->writer->write(block, stats);
 }

@@ -39,6 +39,7 @@ class PartSink final : public engine::FrameSink {
  public:
   PartSink(std::unique_ptr<Hdf5Writer> writer, const std::string& path, std::int64_t frame_begin, std::int64_t frames);
   ~PartSink() override;
+  void prepare(const engine::FrameBlock& block) const override;
   void write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) override;
   void input_hashes(std::int64_t begin, std::span<const std::uint64_t> hashes) override;
   void finish(const engine::RunSummary& summary) override;

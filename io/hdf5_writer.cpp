@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <bit>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "io/hdf5_copy.hpp"
 #include "io/hdf5_reader_impl.hpp"
 #include "io/hdf5_strings.hpp"
+#include "io/precompressed_chunks.hpp"
 
 namespace declash::io {
 
@@ -92,6 +94,14 @@ struct Hdf5Writer::Impl {
   std::array<Handle, kStatColumns> stat_columns;
   std::int64_t next_frame = 0;
   bool finished = false;
+  // /frames/local_rotation's chunks deflated on the workers (prepare), when its filters are deflate or
+  // shuffle + deflate over float32 little-endian chunks of whole frames (io/precompressed_chunks.hpp)
+  struct Precompression {
+    bool on = false;
+    int level = 0;
+    bool shuffle = false;
+    std::int64_t chunk_frames = 0;
+  } precompression;
 
   // reused between writes: the frames in file order, and one statistics column
   std::vector<float> rotation_buffer;
@@ -126,6 +136,8 @@ struct Hdf5Writer::Impl {
   void write_provenance(const engine::RunSummary* summary);
   void write_shapes(const engine::SkeletonSpec& shapes);
   void close_all();
+  void plan_precompression();
+  std::uint64_t owner() const { return reinterpret_cast<std::uintptr_t>(this); }
 };
 
 void Hdf5Writer::Impl::create_file() {
@@ -264,6 +276,7 @@ void Hdf5Writer::Impl::write_new_layout() {
                                                 frame_dcpl(2, chunk_dims).get(), frame_dapl().get()),
                                      kWrite, where("/frames/joint_position"), "cannot create the dataset");
     }
+    plan_precompression();
   }
 }
 
@@ -325,6 +338,39 @@ void Hdf5Writer::Impl::write_shapes(const engine::SkeletonSpec& shapes) {
 }
 
 // everything of the input but the regenerated roots, then /frames with the input's storage settings
+// Whether the workers can deflate /frames/local_rotation's chunks exactly as libhdf5 would: float32
+// little-endian (the run's floats are the chunk's bytes), chunks of whole frames, and no filter but
+// deflate, after a 4-byte shuffle or alone (any other pipeline is left to libhdf5 alone).
+void Hdf5Writer::Impl::plan_precompression() {
+  precompression = {};
+  if (!writes_frames() || !rotation.valid() || stored_rotation.valid() || std::endian::native != std::endian::little)
+    return;
+  const Handle type(H5Dget_type(rotation.get()));
+  const Handle plist(H5Dget_create_plist(rotation.get()));
+  if (!type.valid() || !plist.valid() || H5Tequal(type.get(), H5T_IEEE_F32LE) <= 0 || H5Pget_layout(plist.get()) != H5D_CHUNKED)
+    return;
+  hsize_t chunk[3] = {0, 0, 0};
+  const auto joints = static_cast<hsize_t>(header.num_joints());
+  if (H5Pget_chunk(plist.get(), 3, chunk) != 3 || chunk[0] == 0 || chunk[1] != joints || chunk[2] != 4) return;
+  const int filters = H5Pget_nfilters(plist.get());
+  bool shuffle = false;
+  int level = -1;
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0, values[4] = {0, 0, 0, 0}, config = 0;
+    std::size_t count = 4;
+    const H5Z_filter_t id = H5Pget_filter2(plist.get(), static_cast<unsigned>(i), &flags, &count, values, 0, nullptr, &config);
+    if (id == H5Z_FILTER_SHUFFLE && i == 0 && filters == 2 && count >= 1 && values[0] == sizeof(float)) {
+      shuffle = true;  // over the type's 4-byte elements
+    } else if (id == H5Z_FILTER_DEFLATE && i == filters - 1 && count == 1 && values[0] <= 9) {
+      level = static_cast<int>(values[0]);
+    } else {
+      return;
+    }
+  }
+  if (level < 0 || !precompression_reaches_libhdf5()) return;
+  precompression = {true, level, shuffle, static_cast<std::int64_t>(chunk[0])};
+}
+
 void Hdf5Writer::Impl::write_derived_layout() {
   const hid_t source = input != nullptr ? input->file.get() : copy_source;
   h5::copy_attributes(source, file.get(), where("/"));
@@ -378,6 +424,7 @@ void Hdf5Writer::Impl::write_derived_layout() {
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
     if (name != "local_rotation" && name != "root_translation" && !(name == "joint_position" && num_coordinates > 0))
       h5::copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
+  plan_precompression();
 }
 
 void Hdf5Writer::Impl::create_stat_columns() {
@@ -564,6 +611,7 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
 }
 
 void Hdf5Writer::Impl::close_all() {
+  if (precompression.on) forget_precompressed(owner());
   for (Handle& column : stat_columns) column.reset();
   reread_file.reset();
   rotation.reset();
@@ -672,6 +720,37 @@ void Hdf5Writer::Impl::abandon() {
   (void)h5::error_stack();
   if (!temp_path.empty()) std::remove(temp_path.c_str());
   unregister_temporary_output();
+}
+
+// On a worker: the block's whole chunks of /frames/local_rotation as write() will hand them to libhdf5
+// (file order, shuffled when the dataset shuffles), deflated ahead for libhdf5's deflate filter to find.
+// A chunk the block holds only part of (a shard edge off the chunk grid, the file's last short chunk) is
+// left to the filter itself.
+void Hdf5Writer::prepare(const engine::FrameBlock& block) const {
+  const Impl& impl = *impl_;
+  if (!impl.precompression.on || block.count <= 0) return;
+  const std::int64_t c = impl.precompression.chunk_frames;
+  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
+  const std::int64_t end = block.begin + block.count;
+  for (std::int64_t first = (block.begin + c - 1) / c * c; first + c <= end && first + c <= impl.header.num_frames; first += c) {
+    const float* q = block.local_rotation.data() + static_cast<std::size_t>(first - block.begin) * per_frame;
+    const std::size_t values = static_cast<std::size_t>(c) * per_frame;
+    std::vector<unsigned char> bytes(values * sizeof(float));
+    if (impl.quat_order == QuatOrder::xyzw) {
+      std::vector<float> reordered(values);
+      for (std::size_t i = 0; i < values; i += 4) {
+        reordered[i] = q[i + 1];
+        reordered[i + 1] = q[i + 2];
+        reordered[i + 2] = q[i + 3];
+        reordered[i + 3] = q[i];
+      }
+      std::memcpy(bytes.data(), reordered.data(), bytes.size());
+    } else {
+      std::memcpy(bytes.data(), q, bytes.size());
+    }
+    if (impl.precompression.shuffle) bytes = hdf5_shuffled(bytes.data(), bytes.size(), sizeof(float));
+    precompress_chunk(impl.owner(), impl.precompression.level, std::move(bytes));
+  }
 }
 
 void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {

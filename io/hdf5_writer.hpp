@@ -61,6 +61,8 @@ class Hdf5Writer final : public engine::FrameSink {
   Hdf5Writer(const Hdf5Writer&) = delete;
   Hdf5Writer& operator=(const Hdf5Writer&) = delete;
 
+  // Deflates the block's whole /frames/local_rotation chunks ahead (thread-safe; see io/precompressed_chunks.hpp).
+  void prepare(const engine::FrameBlock& block) const override;
   void write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) override;
   void finish(const engine::RunSummary& summary) override;
   // The file being written, for objects a command adds beside the frames (import smpl's /source),

@@ -1,6 +1,7 @@
 #pragma once
-// Streams every frame of a source into a sink unchanged (generate, import): shard by shard, serially,
-// with one reused buffer, then finishes the sink with an empty summary.
+// Streams every frame of a source into a sink unchanged (generate, import): a few shards at a time, read
+// and written in order, with the sink's prepare() run on every core in between (reused buffers), then
+// finishes the sink with an empty summary.
 
 #include <cstdint>
 #include <functional>

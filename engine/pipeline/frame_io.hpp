@@ -31,6 +31,9 @@ class FrameSource {
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
+  // Called with each block before write(block), on a worker thread, concurrently for different blocks
+  // (so it must be thread-safe): a sink may do there what does not need the serial order (compression).
+  virtual void prepare(const FrameBlock& block) const { (void)block; }
   // Frames [block.begin, block.begin + block.count) and their stats, in order, each exactly once.
   virtual void write(const FrameBlock& block, std::span<const FrameStats> stats) = 0;
   // After each write: InputChecksum::frame_hash of each of the same frames as read (before any repair),

@@ -346,6 +346,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     runner.compute(*slot);
     // on the workers; a check changes no frame and writes none, so only a repair has frames to check
     if (options.repair) check_written_frames(written_block(*slot), written_stats(*slot), params);
+    sink.prepare(written_block(*slot));
     return slot;
   };
   auto write_stage = [&](ShardSlot* slot) {
