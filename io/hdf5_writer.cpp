@@ -710,6 +710,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_from, co
 Hdf5Writer::~Hdf5Writer() {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
+  if (impl.precompression.on) forget_precompressed(impl.owner());  // chunks no write claimed, if any
   if (impl.finished) return;
   impl.abandon();
 }

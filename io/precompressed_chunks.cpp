@@ -3,7 +3,8 @@
 #include <dlfcn.h>
 #include <zlib.h>
 
-#include <atomic>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <unordered_map>
@@ -143,5 +144,9 @@ extern "C" int compress2(Bytef* dest, uLongf* dest_len, const Bytef* source, uLo
     return Z_OK;
   }
   const declash::io::Compress2 real = declash::io::zlib_compress2();
-  return real != nullptr ? real(dest, dest_len, source, source_len, level) : Z_STREAM_ERROR;
+  if (real == nullptr) {  // failing instead would make libhdf5 store chunks undeflated, silently
+    std::fputs("declash: zlib's compress2 is not found behind declash's own (dlsym RTLD_NEXT)\n", stderr);
+    std::abort();
+  }
+  return real(dest, dest_len, source, source_len, level);
 }
