@@ -21,6 +21,7 @@ struct ChunkPipeline {
   bool shuffle = false;            // byte shuffle of element_bytes-wide elements
   bool deflate = false;            // zlib stream
   std::size_t element_bytes = 4;   // the shuffle's element size (the dataset's type size)
+  int deflate_level = -1;          // deflate's level (0-9) when its one parameter is one, else -1
   unsigned shuffle_bit() const { return shuffle ? 1u : 0u; }           // filter_mask bit of the shuffle
   unsigned deflate_bit() const { return shuffle ? 2u : deflate ? 1u : 0u; }  // and of deflate
 };

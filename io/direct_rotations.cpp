@@ -43,37 +43,6 @@ std::vector<hsize_t> dimensions(hid_t dataset) {
   return dims;
 }
 
-// The pipeline when it is one this class decodes: none, deflate, or shuffle (of 4-byte elements) then
-// deflate; false for anything else (fletcher32, szip, n-bit, scale-offset, plugins, other orders).
-bool decodable_pipeline(hid_t dcpl, ChunkPipeline& pipeline) {
-  const int filters = H5Pget_nfilters(dcpl);
-  if (filters < 0 || filters > 2) return false;
-  H5Z_filter_t ids[2] = {H5Z_FILTER_NONE, H5Z_FILTER_NONE};
-  unsigned first_value[2] = {0, 0};
-  std::size_t value_counts[2] = {0, 0};
-  for (int i = 0; i < filters; ++i) {
-    unsigned flags = 0, config = 0, values[8] = {0};
-    std::size_t value_count = 8;
-    ids[i] = H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &value_count, values, 0, nullptr, &config);
-    first_value[i] = values[0];
-    value_counts[i] = value_count;
-  }
-  pipeline = ChunkPipeline{};
-  if (filters == 0) return true;
-  if (filters == 1 && ids[0] == H5Z_FILTER_DEFLATE) {
-    pipeline.deflate = true;
-    return true;
-  }
-  // the shuffle's element size is set from the type when the dataset is created: float32's 4
-  if (filters == 2 && ids[0] == H5Z_FILTER_SHUFFLE && ids[1] == H5Z_FILTER_DEFLATE && value_counts[0] >= 1 &&
-      first_value[0] == sizeof(float)) {
-    pipeline.shuffle = pipeline.deflate = true;
-    pipeline.element_bytes = sizeof(float);
-    return true;
-  }
-  return false;
-}
-
 // frames [begin, begin + count) through libhdf5, for the proof in try_open
 bool read_through_hdf5(hid_t dataset, std::int64_t begin, std::int64_t count, const std::vector<hsize_t>& dims,
                        float* out) {
@@ -142,6 +111,37 @@ bool chunk_records(int fd, std::uint64_t file_size, hid_t dataset, const std::ve
 }
 
 }  // namespace
+
+bool decodable_pipeline(hid_t dcpl, ChunkPipeline& pipeline) {
+  const int filters = H5Pget_nfilters(dcpl);
+  if (filters < 0 || filters > 2) return false;
+  H5Z_filter_t ids[2] = {H5Z_FILTER_NONE, H5Z_FILTER_NONE};
+  unsigned first_value[2] = {0, 0};
+  std::size_t value_counts[2] = {0, 0};
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0, config = 0, values[8] = {0};
+    std::size_t value_count = 8;
+    ids[i] = H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &value_count, values, 0, nullptr, &config);
+    first_value[i] = values[0];
+    value_counts[i] = value_count;
+  }
+  pipeline = ChunkPipeline{};
+  if (filters > 0 && ids[filters - 1] == H5Z_FILTER_DEFLATE && value_counts[filters - 1] == 1 && first_value[filters - 1] <= 9)
+    pipeline.deflate_level = static_cast<int>(first_value[filters - 1]);
+  if (filters == 0) return true;
+  if (filters == 1 && ids[0] == H5Z_FILTER_DEFLATE) {
+    pipeline.deflate = true;
+    return true;
+  }
+  // the shuffle's element size is set from the type when the dataset is created: float32's 4
+  if (filters == 2 && ids[0] == H5Z_FILTER_SHUFFLE && ids[1] == H5Z_FILTER_DEFLATE && value_counts[0] >= 1 &&
+      first_value[0] == sizeof(float)) {
+    pipeline.shuffle = pipeline.deflate = true;
+    pipeline.element_bytes = sizeof(float);
+    return true;
+  }
+  return false;
+}
 
 DirectRotations::DirectRotations(std::string path, std::string name, int fd, std::int64_t frames, std::size_t row_floats)
     : path_(std::move(path)), name_(std::move(name)), fd_(fd), frames_(frames), frame_bytes_(row_floats * sizeof(float)) {}

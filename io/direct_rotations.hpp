@@ -25,6 +25,11 @@
 
 namespace declash::io {
 
+// A chunked dataset's filter pipeline (its creation plist) when it is one decode_chunk_bytes undoes: none,
+// deflate, or shuffle (of 4-byte elements) then deflate; false for anything else (fletcher32, szip,
+// n-bit, scale-offset, plugins, other orders).
+bool decodable_pipeline(hid_t dcpl, ChunkPipeline& pipeline);
+
 class DirectRotations {
  public:
   // Null when the dataset is not stored in a way this class reads (then use H5Dread). name is the

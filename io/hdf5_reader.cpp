@@ -656,7 +656,6 @@ void xyzw_to_wxyz(float* q, std::size_t quats) {
   }
 }
 
-
 [[noreturn]] void reject_root_translation(const std::string& path, std::int64_t frame, const double* t) {
   char values[96];
   std::snprintf(values, sizeof values, "(%g, %g, %g)", t[0], t[1], t[2]);

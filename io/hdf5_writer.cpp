@@ -17,6 +17,7 @@
 
 #include "engine/assert.hpp"
 #include "io/atomic_file.hpp"
+#include "io/direct_rotations.hpp"
 #include "io/hdf5_copy.hpp"
 #include "io/hdf5_reader_impl.hpp"
 #include "io/hdf5_strings.hpp"
@@ -63,6 +64,16 @@ std::string created_time() {
   char text[32];
   std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
   return text;
+}
+
+// the engine's (w, x, y, z) quaternions in an xyzw file's order
+void wxyz_to_xyzw(const float* in, std::size_t quats, float* out) {
+  for (std::size_t i = 0; i < quats; ++i) {
+    out[4 * i + 0] = in[4 * i + 1];
+    out[4 * i + 1] = in[4 * i + 2];
+    out[4 * i + 2] = in[4 * i + 3];
+    out[4 * i + 3] = in[4 * i + 0];
+  }
 }
 
 }  // namespace
@@ -337,7 +348,6 @@ void Hdf5Writer::Impl::write_shapes(const engine::SkeletonSpec& shapes) {
                 "/skeleton/capsule_radius");
 }
 
-// everything of the input but the regenerated roots, then /frames with the input's storage settings
 // Whether the workers can deflate /frames/local_rotation's chunks exactly as libhdf5 would: float32
 // little-endian (the run's floats are the chunk's bytes), chunks of whole frames, and no filter but
 // deflate, after a 4-byte shuffle or alone (any other pipeline is left to libhdf5 alone).
@@ -352,25 +362,14 @@ void Hdf5Writer::Impl::plan_precompression() {
   hsize_t chunk[3] = {0, 0, 0};
   const auto joints = static_cast<hsize_t>(header.num_joints());
   if (H5Pget_chunk(plist.get(), 3, chunk) != 3 || chunk[0] == 0 || chunk[1] != joints || chunk[2] != 4) return;
-  const int filters = H5Pget_nfilters(plist.get());
-  bool shuffle = false;
-  int level = -1;
-  for (int i = 0; i < filters; ++i) {
-    unsigned flags = 0, values[4] = {0, 0, 0, 0}, config = 0;
-    std::size_t count = 4;
-    const H5Z_filter_t id = H5Pget_filter2(plist.get(), static_cast<unsigned>(i), &flags, &count, values, 0, nullptr, &config);
-    if (id == H5Z_FILTER_SHUFFLE && i == 0 && filters == 2 && count >= 1 && values[0] == sizeof(float)) {
-      shuffle = true;  // over the type's 4-byte elements
-    } else if (id == H5Z_FILTER_DEFLATE && i == filters - 1 && count == 1 && values[0] <= 9) {
-      level = static_cast<int>(values[0]);
-    } else {
-      return;
-    }
-  }
-  if (level < 0 || !precompression_reaches_libhdf5()) return;
-  precompression = {true, level, shuffle, static_cast<std::int64_t>(chunk[0])};
+  ChunkPipeline filters;
+  if (!decodable_pipeline(plist.get(), filters) || !filters.deflate || filters.deflate_level < 0 ||
+      !precompression_reaches_libhdf5())
+    return;
+  precompression = {true, filters.deflate_level, filters.shuffle, static_cast<std::int64_t>(chunk[0])};
 }
 
+// everything of the input but the regenerated roots, then /frames with the input's storage settings
 void Hdf5Writer::Impl::write_derived_layout() {
   const hid_t source = input != nullptr ? input->file.get() : copy_source;
   h5::copy_attributes(source, file.get(), where("/"));
@@ -736,21 +735,16 @@ void Hdf5Writer::prepare(const engine::FrameBlock& block) const {
   for (std::int64_t first = (block.begin + c - 1) / c * c; first + c <= end && first + c <= impl.header.num_frames; first += c) {
     const float* q = block.local_rotation.data() + static_cast<std::size_t>(first - block.begin) * per_frame;
     const std::size_t values = static_cast<std::size_t>(c) * per_frame;
-    std::vector<unsigned char> bytes(values * sizeof(float));
+    thread_local std::vector<float> file_order;  // the chunk as write() hands it to libhdf5
     if (impl.quat_order == QuatOrder::xyzw) {
-      std::vector<float> reordered(values);
-      for (std::size_t i = 0; i < values; i += 4) {
-        reordered[i] = q[i + 1];
-        reordered[i + 1] = q[i + 2];
-        reordered[i + 2] = q[i + 3];
-        reordered[i + 3] = q[i];
-      }
-      std::memcpy(bytes.data(), reordered.data(), bytes.size());
-    } else {
-      std::memcpy(bytes.data(), q, bytes.size());
+      file_order.resize(values);
+      wxyz_to_xyzw(q, values / 4, file_order.data());
+      q = file_order.data();
     }
-    if (impl.precompression.shuffle) bytes = hdf5_shuffled(bytes.data(), bytes.size(), sizeof(float));
-    precompress_chunk(impl.owner(), impl.precompression.level, std::move(bytes));
+    const auto* bytes = reinterpret_cast<const unsigned char*>(q);
+    precompress_chunk(impl.owner(), impl.precompression.level,
+                      impl.precompression.shuffle ? hdf5_shuffled(bytes, values * sizeof(float), sizeof(float))
+                                                  : std::vector<unsigned char>(bytes, bytes + values * sizeof(float)));
   }
 }
 
@@ -770,14 +764,8 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
     // the engine's (w, x, y, z) back to the file's order
     if (impl.quat_order == QuatOrder::xyzw) {
       impl.rotation_buffer.resize(4 * quats);
-      float* out = impl.rotation_buffer.data();
-      for (std::size_t i = 0; i < quats; ++i) {
-        out[4 * i + 0] = rotation[4 * i + 1];
-        out[4 * i + 1] = rotation[4 * i + 2];
-        out[4 * i + 2] = rotation[4 * i + 3];
-        out[4 * i + 3] = rotation[4 * i + 0];
-      }
-      rotation = out;
+      wxyz_to_xyzw(rotation, quats, impl.rotation_buffer.data());
+      rotation = impl.rotation_buffer.data();
     }
     impl.write_frame_rows(impl.rotation.get(), impl.stored_rotation.get(), block.begin, count,
                           static_cast<hsize_t>(joints), 4, 3, rotation, "/frames/local_rotation");
