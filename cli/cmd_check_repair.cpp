@@ -21,6 +21,7 @@ struct CheckRepairOptions {
   std::string input;
   std::string output;      // repair: the repaired file; check: --frames-out
   std::string json;
+  std::string report;      // --report PAGE.html
   bool force = false;
   bool exit_code = false;  // check: exit 1 when any frame collides
   std::string part;        // --part K/N, auto or auto/N
@@ -36,6 +37,7 @@ void run(CheckRepairOptions& o, bool repair) {
   request.input = o.input;
   request.output = o.output;
   request.json = o.json;
+  request.report = o.report;
   request.force = o.force;
   request.run = o.run;
   request.model = o.model;
@@ -47,6 +49,8 @@ void run(CheckRepairOptions& o, bool repair) {
   engine::RunSummary summary;
   if (o.mpi) {
     if (request.part.given()) throw CLI::ValidationError("--mpi", "each MPI rank computes its own part: drop --part");
+    if (!o.report.empty())
+      throw CLI::ValidationError("--report", "an MPI run's report: run declash report on the merged output");
     OutputPaths paths(o.force);  // every rank sees the same files: refuse before any rank computes
     paths.add_input(o.input, "the input file (the positional argument)");
     paths.add_output(o.output, "-o");
@@ -75,6 +79,9 @@ void run(CheckRepairOptions& o, bool repair) {
 void add_common(CLI::App* cmd, CheckRepairOptions& o, bool repair) {
   cmd->add_option("input", o.input, "Motion dataset (declash.motion HDF5)")->required();
   cmd->add_option("--json", o.json, "Also write the JSON summary here (-: to standard output)");
+  cmd->add_option("--report", o.report,
+                  repair ? "Also write the HTML report of this repair here (as declash report OUTPUT --original INPUT)"
+                         : "Also write the HTML report of this check here (needs --frames-out; as declash report FRAMES_OUT --original INPUT)");
   add_force_flag(*cmd, o.force);
   add_model_options(*cmd, o.run.params, o.run.checks);
   add_shape_options(*cmd, o.model, o.run.checks);

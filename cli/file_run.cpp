@@ -12,6 +12,7 @@
 #include <new>
 
 #include "cli/output_paths.hpp"
+#include "cli/run_report.hpp"
 #include "engine/pipeline/input_checksum.hpp"
 #include "engine/pipeline/part_range.hpp"
 #include "engine/pipeline/run_pipeline.hpp"
@@ -37,6 +38,11 @@ engine::RunSummary run_file(const FileRun& o) {
   paths.add_input(o.input, "the input file (the positional argument)");
   paths.add_output(o.output, o.repair ? "-o" : "--frames-out");
   paths.add_json_output(o.json);
+  if (!o.report.empty()) {
+    if (o.output.empty()) throw CLI::ValidationError("--report", "a check's report reads its tables from --frames-out FILE: give one");
+    if (o.part.given()) throw CLI::ValidationError("--report", "a part has no whole-corpus report: run declash report on the merged file");
+    paths.add_output(o.report, "--report");
+  }
   paths.check();
   // a derived file (repair, --frames-out) copies the input's objects: the preflight child reads those too
   io::preflight_hdf5_input(o.input, o.output.empty() ? io::PreflightScope::reader : io::PreflightScope::reader_and_copies);
@@ -76,6 +82,12 @@ engine::RunSummary run_file(const FileRun& o) {
                                           part.frame_begin, part.frames());
   else if (!o.output.empty()) sink = std::make_unique<io::Hdf5Writer>(o.output, reader, write_options);
   else sink = std::make_unique<NullSink>();
+  ReportTapSink* tap = nullptr;
+  if (!o.report.empty()) {
+    auto wrapped = std::make_unique<ReportTapSink>(std::move(sink), header);
+    tap = wrapped.get();
+    sink = std::move(wrapped);
+  }
 
   spdlog::info("{} {}: {} frames, {} clips, {} joints{}", o.repair ? "repair" : "check", o.input, header.num_frames,
                header.clips.size(), header.num_joints(),
@@ -104,6 +116,7 @@ engine::RunSummary run_file(const FileRun& o) {
   engine::RunSummary summary = engine::run_pipeline(reader, *sink, run.params, pipeline);
   (void)tbb::finalize(workers, std::nothrow);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (tap != nullptr) write_run_report(o.report, o.output, reader, tap->take_pass());
   return summary;
 }
 

@@ -18,6 +18,7 @@ struct FileRun {
   bool repair = false;
   std::string input;
   std::string output;  // repair: the repaired file (required); check: --frames-out, or empty
+  std::string report;  // --report: the HTML page, made after the output is committed (cli/run_report.hpp)
   std::string json;    // the JSON summary's path, checked against the others here, written by the caller
   bool force = false;  // replace existing outputs
   RunOptions run;      // after apply_run_options
@@ -31,7 +32,7 @@ struct FileRun {
 };
 
 // Checks every output path against the inputs and each other, preflights the input (io/hdf5_preflight.hpp),
-// runs the pipeline and commits the output (when there is one). Throws io::Error on bad input or a failed
+// runs the pipeline, commits the output (when there is one) and then writes the report page (when asked). Throws io::Error on bad input or a failed
 // write (nothing is left under the output's name), or whatever a callback throws (the run is cancelled).
 engine::RunSummary run_file(const FileRun& request);
 

@@ -5,6 +5,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cerrno>
@@ -38,6 +39,67 @@ enum StatColumn {
 constexpr std::array<const char*, kStatColumns> kStatNames = {
     "energy_before", "energy_after", "sphere_before", "capsule_before", "sphere_after",
     "capsule_after", "penetration_before", "penetration_after", "rotation_change", "steps", "status"};
+
+// the value of a float column of /stats/frames for one frame, as write() stores it
+float stat_value(const engine::FrameStats& s, int column) {
+  switch (column) {
+    case kEnergyBefore: return s.before.total;
+    case kEnergyAfter: return s.after.total;
+    case kSphereBefore: return s.before.sphere;
+    case kCapsuleBefore: return s.before.capsule;
+    case kSphereAfter: return s.after.sphere;
+    case kCapsuleAfter: return s.after.capsule;
+    case kRotationChange: return s.rotation_change;
+    case kPenetrationBefore: return s.before.penetration;
+    default: return s.after.penetration;
+  }
+}
+
+hid_t stat_file_type(int column) { return column == kSteps ? H5T_STD_I32LE : column == kStatus ? H5T_STD_U8LE : H5T_IEEE_F32LE; }
+
+// How the workers may deflate one dataset's chunks ahead for libhdf5's deflate filter: on when its
+// filters are deflate, after a shuffle or alone, over chunks of whole frames whose bytes are the memory
+// values write() hands libhdf5 (a little-endian file type of the same size: no conversion)
+struct ChunkPlan {
+  bool on = false;
+  int level = 0;
+  bool shuffle = false;
+  std::int64_t chunk_frames = 0;
+  std::size_t element_bytes = 0;
+};
+
+// row: the dataset's dimensions after the frame axis, which each chunk must span whole
+ChunkPlan plan_chunks(hid_t dataset, hid_t file_type, std::initializer_list<hsize_t> row) {
+  if (dataset < 0 || std::endian::native != std::endian::little) return {};
+  const Handle type(H5Dget_type(dataset));
+  const Handle plist(H5Dget_create_plist(dataset));
+  if (!type.valid() || !plist.valid() || H5Tequal(type.get(), file_type) <= 0 || H5Pget_layout(plist.get()) != H5D_CHUNKED)
+    return {};
+  const int rank = 1 + static_cast<int>(row.size());
+  hsize_t chunk[4] = {0, 0, 0, 0};
+  if (rank > 4 || H5Pget_chunk(plist.get(), 4, chunk) != rank || chunk[0] == 0) return {};
+  if (!std::equal(row.begin(), row.end(), chunk + 1)) return {};
+  ChunkPipeline filters;
+  if (!decodable_pipeline(plist.get(), filters) || !filters.deflate || filters.deflate_level < 0) return {};
+  return {true, filters.deflate_level, filters.shuffle, static_cast<std::int64_t>(chunk[0]), H5Tget_size(file_type)};
+}
+
+// On a worker: the chunks that lie whole in frames [begin, begin + count) (and in the dataset's
+// `frames`), each filled by fill(first frame, frames, bytes) as write() will hand it to libhdf5, shuffled
+// when the dataset shuffles, deflated ahead. A chunk the block holds only part of (a shard edge off the
+// chunk grid, the file's short last chunk) is left to the filter itself.
+template <class Fill>
+void precompress_whole_chunks(const ChunkPlan& plan, std::uint64_t owner, std::int64_t begin, std::int64_t count,
+                              std::int64_t frames, std::size_t frame_bytes, Fill fill) {
+  if (!plan.on || count <= 0) return;
+  const std::int64_t c = plan.chunk_frames, end = begin + count;
+  for (std::int64_t first = (begin + c - 1) / c * c; first + c <= end && first + c <= frames; first += c) {
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(c) * frame_bytes);
+    fill(first, c, bytes.data());
+    precompress_chunk(owner, plan.level,
+                      plan.shuffle ? hdf5_shuffled(bytes.data(), bytes.size(), plan.element_bytes) : std::move(bytes));
+  }
+}
 
 // the roots a derived file never copies from its input: it writes its own
 bool is_regenerated(const std::string& name) {
@@ -105,14 +167,11 @@ struct Hdf5Writer::Impl {
   std::array<Handle, kStatColumns> stat_columns;
   std::int64_t next_frame = 0;
   bool finished = false;
-  // /frames/local_rotation's chunks deflated on the workers (prepare), when its filters are deflate or
-  // shuffle + deflate over float32 little-endian chunks of whole frames (io/precompressed_chunks.hpp)
-  struct Precompression {
-    bool on = false;
-    int level = 0;
-    bool shuffle = false;
-    std::int64_t chunk_frames = 0;
-  } precompression;
+  // the frames' chunks the workers deflate ahead (prepare, io/precompressed_chunks.hpp). Not the
+  // statistics columns: their 4 KiB chunks deflate so fast that the store's copies cost more than the
+  // serial deflate they move (perf/RESULTS.md, 2026-12-25: check --frames-out 0.77 -> 0.83 s)
+  ChunkPlan rotation_plan, translation_plan;
+  bool precompresses() const { return rotation_plan.on || translation_plan.on; }
 
   // reused between writes: the frames in file order, and one statistics column
   std::vector<float> rotation_buffer;
@@ -287,7 +346,6 @@ void Hdf5Writer::Impl::write_new_layout() {
                                                 frame_dcpl(2, chunk_dims).get(), frame_dapl().get()),
                                      kWrite, where("/frames/joint_position"), "cannot create the dataset");
     }
-    plan_precompression();
   }
 }
 
@@ -348,25 +406,14 @@ void Hdf5Writer::Impl::write_shapes(const engine::SkeletonSpec& shapes) {
                 "/skeleton/capsule_radius");
 }
 
-// Whether the workers can deflate /frames/local_rotation's chunks exactly as libhdf5 would: float32
-// little-endian (the run's floats are the chunk's bytes), chunks of whole frames, and no filter but
-// deflate, after a 4-byte shuffle or alone (any other pipeline is left to libhdf5 alone).
+// Which of the frames' datasets the workers can deflate exactly as libhdf5 would (plan_chunks): not
+// where a float64 input's values are reread.
 void Hdf5Writer::Impl::plan_precompression() {
-  precompression = {};
-  if (!writes_frames() || !rotation.valid() || stored_rotation.valid() || std::endian::native != std::endian::little)
-    return;
-  const Handle type(H5Dget_type(rotation.get()));
-  const Handle plist(H5Dget_create_plist(rotation.get()));
-  if (!type.valid() || !plist.valid() || H5Tequal(type.get(), H5T_IEEE_F32LE) <= 0 || H5Pget_layout(plist.get()) != H5D_CHUNKED)
-    return;
-  hsize_t chunk[3] = {0, 0, 0};
-  const auto joints = static_cast<hsize_t>(header.num_joints());
-  if (H5Pget_chunk(plist.get(), 3, chunk) != 3 || chunk[0] == 0 || chunk[1] != joints || chunk[2] != 4) return;
-  ChunkPipeline filters;
-  if (!decodable_pipeline(plist.get(), filters) || !filters.deflate || filters.deflate_level < 0 ||
-      !precompression_reaches_libhdf5())
-    return;
-  precompression = {true, filters.deflate_level, filters.shuffle, static_cast<std::int64_t>(chunk[0])};
+  rotation_plan = translation_plan = {};
+  if (!writes_frames() || !precompression_reaches_libhdf5()) return;
+  if (!stored_rotation.valid())
+    rotation_plan = plan_chunks(rotation.get(), H5T_IEEE_F32LE, {static_cast<hsize_t>(header.num_joints()), 4});
+  if (!stored_translation.valid()) translation_plan = plan_chunks(translation.get(), H5T_IEEE_F32LE, {3});
 }
 
 // everything of the input but the regenerated roots, then /frames with the input's storage settings
@@ -423,7 +470,6 @@ void Hdf5Writer::Impl::write_derived_layout() {
   for (const std::string& name : h5::link_names(source_frames.get(), where("/frames")))
     if (name != "local_rotation" && name != "root_translation" && !(name == "joint_position" && num_coordinates > 0))
       h5::copy_link(source_frames.get(), group.get(), name, where("/frames/" + name));
-  plan_precompression();
 }
 
 void Hdf5Writer::Impl::create_stat_columns() {
@@ -435,7 +481,7 @@ void Hdf5Writer::Impl::create_stat_columns() {
   const Handle space = h5::check_handle(H5Screate_simple(1, &frames, &max_dims), kWrite, path, "cannot create a dataspace");
   const Handle plist = frame_dcpl(1, &chunk);
   for (int c = 0; c < kStatColumns; ++c) {
-    const hid_t type = c == kSteps ? H5T_STD_I32LE : c == kStatus ? H5T_STD_U8LE : H5T_IEEE_F32LE;
+    const hid_t type = stat_file_type(c);
     const std::string object = std::string("/stats/frames/") + kStatNames[c];
     stat_columns[c] = h5::check_handle(
         H5Dcreate2(group.get(), kStatNames[c], type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite,
@@ -610,7 +656,7 @@ void Hdf5Writer::Impl::write_provenance(const engine::RunSummary* summary) {
 }
 
 void Hdf5Writer::Impl::close_all() {
-  if (precompression.on) forget_precompressed(owner());
+  if (precompresses()) forget_precompressed(owner());
   for (Handle& column : stat_columns) column.reset();
   reread_file.reset();
   rotation.reset();
@@ -638,6 +684,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const engine::MotionHeader& head
     impl.write_new_layout();
     if (options.write_extra) options.write_extra(impl.file.get(), impl.gcpl.get(), impl.dcpl.get(), path);
     if (impl.writes_stats()) impl.create_stat_columns();
+    impl.plan_precompression();
   } catch (...) {
     impl.abandon();  // the destructor does not run for a constructor that throws
     throw;
@@ -663,6 +710,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Hdf5Reader& input, const W
     }
     impl.input = nullptr;
     if (impl.writes_stats()) impl.create_stat_columns();
+    impl.plan_precompression();
     impl.next_frame = options.frame_begin;
   } catch (const Error& e) {
     impl.abandon();
@@ -699,6 +747,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_from, co
     impl.copy_source = -1;
     impl.reread_file.reset();
     impl.create_stat_columns();
+    impl.plan_precompression();
     impl.next_frame = options.frame_begin;
   } catch (...) {
     impl.abandon();
@@ -709,7 +758,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& copy_from, co
 Hdf5Writer::~Hdf5Writer() {
   const h5::LibraryScope library;
   Impl& impl = *impl_;
-  if (impl.precompression.on) forget_precompressed(impl.owner());  // chunks no write claimed, if any
+  if (impl.precompresses()) forget_precompressed(impl.owner());  // chunks no write claimed, if any
   if (impl.finished) return;
   impl.abandon();
 }
@@ -722,30 +771,25 @@ void Hdf5Writer::Impl::abandon() {
   unregister_temporary_output();
 }
 
-// On a worker: the block's whole chunks of /frames/local_rotation as write() will hand them to libhdf5
-// (file order, shuffled when the dataset shuffles), deflated ahead for libhdf5's deflate filter to find.
-// A chunk the block holds only part of (a shard edge off the chunk grid, the file's last short chunk) is
-// left to the filter itself.
+// On a worker: the block's whole chunks of /frames/local_rotation and /frames/root_translation, as
+// write() will hand them to libhdf5, deflated ahead for libhdf5's deflate filter to find.
 void Hdf5Writer::prepare(const engine::FrameBlock& block) const {
   const Impl& impl = *impl_;
-  if (!impl.precompression.on || block.count <= 0) return;
-  const std::int64_t c = impl.precompression.chunk_frames;
-  const std::size_t per_frame = static_cast<std::size_t>(impl.header.num_joints()) * 4;
-  const std::int64_t end = block.begin + block.count;
-  for (std::int64_t first = (block.begin + c - 1) / c * c; first + c <= end && first + c <= impl.header.num_frames; first += c) {
-    const float* q = block.local_rotation.data() + static_cast<std::size_t>(first - block.begin) * per_frame;
-    const std::size_t values = static_cast<std::size_t>(c) * per_frame;
-    thread_local std::vector<float> file_order;  // the chunk as write() hands it to libhdf5
-    if (impl.quat_order == QuatOrder::xyzw) {
-      file_order.resize(values);
-      wxyz_to_xyzw(q, values / 4, file_order.data());
-      q = file_order.data();
-    }
-    const auto* bytes = reinterpret_cast<const unsigned char*>(q);
-    precompress_chunk(impl.owner(), impl.precompression.level,
-                      impl.precompression.shuffle ? hdf5_shuffled(bytes, values * sizeof(float), sizeof(float))
-                                                  : std::vector<unsigned char>(bytes, bytes + values * sizeof(float)));
-  }
+  const std::int64_t begin = block.begin, count = block.count, frames = impl.header.num_frames;
+  const auto joints = static_cast<std::size_t>(impl.header.num_joints());
+  auto at = [&](std::int64_t first) { return static_cast<std::size_t>(first - begin); };
+  precompress_whole_chunks(impl.rotation_plan, impl.owner(), begin, count, frames, joints * 4 * sizeof(float),
+                           [&](std::int64_t first, std::int64_t n, unsigned char* out) {
+                             const float* q = block.local_rotation.data() + at(first) * joints * 4;
+                             const std::size_t quats = static_cast<std::size_t>(n) * joints;
+                             if (impl.quat_order == QuatOrder::xyzw) wxyz_to_xyzw(q, quats, reinterpret_cast<float*>(out));
+                             else std::memcpy(out, q, quats * 4 * sizeof(float));
+                           });
+  precompress_whole_chunks(impl.translation_plan, impl.owner(), begin, count, frames, 3 * sizeof(float),
+                           [&](std::int64_t first, std::int64_t n, unsigned char* out) {
+                             std::memcpy(out, block.root_translation.data() + at(first) * 3,
+                                         static_cast<std::size_t>(n) * 3 * sizeof(float));
+                           });
 }
 
 void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::FrameStats> stats) {
@@ -808,20 +852,7 @@ void Hdf5Writer::write(const engine::FrameBlock& block, std::span<const engine::
         data = impl.byte_column.data();
         memory_type = H5T_NATIVE_UINT8;
       } else {
-        for (std::size_t f = 0; f < n; ++f) {
-          const engine::FrameStats& s = stats[f];
-          switch (c) {
-            case kEnergyBefore: impl.float_column[f] = s.before.total; break;
-            case kEnergyAfter: impl.float_column[f] = s.after.total; break;
-            case kSphereBefore: impl.float_column[f] = s.before.sphere; break;
-            case kCapsuleBefore: impl.float_column[f] = s.before.capsule; break;
-            case kSphereAfter: impl.float_column[f] = s.after.sphere; break;
-            case kCapsuleAfter: impl.float_column[f] = s.after.capsule; break;
-            case kRotationChange: impl.float_column[f] = s.rotation_change; break;
-            case kPenetrationBefore: impl.float_column[f] = s.before.penetration; break;
-            default: impl.float_column[f] = s.after.penetration; break;
-          }
-        }
+        for (std::size_t f = 0; f < n; ++f) impl.float_column[f] = stat_value(stats[f], c);
       }
       impl.write_rows(impl.stat_columns[c].get(), memory_type, block.begin, count, 1, 1, 1, data, object);
     }

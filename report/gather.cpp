@@ -1,10 +1,14 @@
 #include "report/gather.hpp"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <span>
+#include <stdexcept>
 
 #include "engine/motion_metrics.hpp"
 #include "engine/params.hpp"
@@ -18,131 +22,16 @@
 #include "io/shortest_decimal.hpp"
 #include "io/stats_reader.hpp"
 #include "report/envelope.hpp"
+#include "report/frame_pass.hpp"
 #include "report/text_format.hpp"
 
 namespace declash::report {
 namespace {
 
-using engine::FrameStatus;
 using Vec3 = engine::scalar::Vec3<float>;
 using Quat = engine::scalar::Quat<float>;
 
-constexpr double kDegrees = 180.0 / 3.14159265358979323846;
-
 std::size_t at(std::int64_t i) { return static_cast<std::size_t>(i); }
-
-// a changed stretch: a run of moved frames in one clip, with 2 frames of context each side
-struct Stretch {
-  int clip;
-  std::int64_t begin, end;
-};
-
-// the frames colliding before (penetration before > 0), in frame order, with what the page shows of each
-struct CollidingFrames {
-  std::vector<std::int64_t> frame;
-  std::vector<float> before, after;  // deepest penetration, m
-  std::vector<std::uint8_t> status;
-};
-
-// What the page needs of the six per-frame columns, gathered in one pass that streams them block by
-// block (io::FrameStatsReader): no column is held whole, so a 10 M-frame file costs no 210 MB of fresh
-// memory to zero and fill.
-struct FramePass {
-  std::int64_t within_0p1 = 0, within_1 = 0, zero = 0;  // of the frames colliding before (E > 0), after
-  std::vector<EnvelopeBuilder> before, after;             // per clip: penetration timelines
-  std::vector<StatusMaskBuilder> status;
-  std::vector<std::int64_t> deepest;                       // per clip: its first deepest frame before, from its start
-  std::vector<std::vector<Stretch>> stretches;             // per clip, in frame order
-  CollidingFrames colliding;
-  std::vector<std::vector<double>> rotation_change = std::vector<std::vector<double>>(3);  // degrees, by series
-  double largest_rotation_change = 0.0;
-};
-
-bool moved(FrameStatus s, float rotation_change) {
-  return rotation_change > 0.0f || engine::pose_moved(s);
-}
-
-constexpr std::int64_t kBlockFrames = 64 * 1024;  // a multiple of the writer's 1,024-frame chunks
-
-FramePass stream_frames(const std::string& path, const engine::MotionHeader& header, int buckets) {
-  const std::int64_t frames = header.num_frames;
-  const std::size_t clips = header.clips.size();
-  FramePass p;
-  p.deepest.assign(clips, 0);
-  p.stretches.resize(clips);
-  for (const engine::ClipInfo& c : header.clips) {
-    p.before.emplace_back(c.length, buckets);
-    p.after.emplace_back(c.length, buckets);
-    p.status.emplace_back(c.length, buckets);
-  }
-  // the clips in frame order (they do not overlap: io/hdf5_reader.cpp checks), empty ones left out
-  std::vector<std::size_t> order;
-  for (std::size_t k = 0; k < clips; ++k)
-    if (header.clips[k].length > 0) order.push_back(k);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return header.clips[a].start < header.clips[b].start; });
-  std::vector<float> deepest_value(clips, 0.0f);
-  std::vector<std::int64_t> run_start(clips, -1);  // the open run of moved frames of each clip, or -1
-
-  io::FrameStatsReader reader(path, frames);
-  io::FrameStatsBlock b;
-  std::size_t next = 0;  // the first clip in order that has not ended before this block
-  for (std::int64_t begin = 0; begin < frames; begin += kBlockFrames) {
-    const std::int64_t count = std::min(kBlockFrames, frames - begin);
-    reader.read(begin, count, b);
-    // every frame: the headline's counts, the deepest-frame candidates, the rotation change
-    for (std::size_t i = 0; i < at(count); ++i) {
-      const std::int64_t f = begin + static_cast<std::int64_t>(i);
-      if (b.energy_before[i] > 0.0f) {  // run_pipeline's rule for "colliding before"
-        p.within_0p1 += b.penetration_after[i] <= 1e-4f;
-        p.within_1 += b.penetration_after[i] <= 1e-3f;
-        p.zero += b.energy_after[i] == 0.0f;
-      }
-      if (b.penetration_before[i] > 0.0f) {
-        p.colliding.frame.push_back(f);
-        p.colliding.before.push_back(b.penetration_before[i]);
-        p.colliding.after.push_back(b.penetration_after[i]);
-        p.colliding.status.push_back(b.status[i]);
-      }
-      const auto st = static_cast<FrameStatus>(b.status[i]);
-      if (moved(st, b.rotation_change[i])) {
-        const double degrees = static_cast<double>(b.rotation_change[i]) * kDegrees;
-        p.rotation_change[st == FrameStatus::smoothed ? 1 : st == FrameStatus::repaired ? 0 : 2].push_back(degrees);
-        p.largest_rotation_change = std::max(p.largest_rotation_change, degrees);
-      }
-    }
-    // each clip's part of the block: timelines, its deepest frame, its runs of moved frames
-    for (std::size_t o = next; o < order.size(); ++o) {
-      const std::size_t k = order[o];
-      const engine::ClipInfo& c = header.clips[k];
-      const std::int64_t from = std::max(begin, c.start), to = std::min(begin + count, c.start + c.length);
-      if (from >= begin + count) break;
-      const std::size_t i0 = at(from - begin), n = at(to - from);
-      p.before[k].add(std::span<const float>(b.penetration_before.data() + i0, n));
-      p.after[k].add(std::span<const float>(b.penetration_after.data() + i0, n));
-      p.status[k].add(std::span<const std::uint8_t>(b.status.data() + i0, n));
-      for (std::int64_t f = from; f < to; ++f) {
-        const std::size_t i = at(f - begin);
-        // std::max_element's pick: the first of the largest
-        if (f == c.start || deepest_value[k] < b.penetration_before[i]) {
-          deepest_value[k] = b.penetration_before[i];
-          p.deepest[k] = f - c.start;
-        }
-        if (moved(static_cast<FrameStatus>(b.status[i]), b.rotation_change[i])) {
-          if (run_start[k] < 0) run_start[k] = f;
-        } else if (run_start[k] >= 0) {
-          p.stretches[k].push_back({static_cast<int>(k), std::max(c.start, run_start[k] - 2), std::min(c.start + c.length, f + 2)});
-          run_start[k] = -1;
-        }
-      }
-      if (to == c.start + c.length) {  // the clip ends in this block
-        if (run_start[k] >= 0) p.stretches[k].push_back({static_cast<int>(k), std::max(c.start, run_start[k] - 2), to});
-        run_start[k] = -1;
-        if (o == next) ++next;
-      }
-    }
-  }
-  return p;
-}
 
 // the JSON summary's headline numbers (cli/report.cpp, format_json_summary), from /stats
 void add_headline(ReportModel& m, const io::StoredStats& s, const io::Provenance& provenance, const FramePass& pass) {
@@ -278,12 +167,28 @@ Pose pose_of(const engine::Skeleton& skel, const engine::Params& params, const f
 class FrameReader {
  public:
   explicit FrameReader(const std::string& path)
-      : reader_(std::make_unique<io::Hdf5Reader>(path, true)), slides_(reader_->header().skeleton) {}
+      : owned_(std::make_unique<io::Hdf5Reader>(path, true)), reader_(owned_.get()), slides_(reader_->header().skeleton) {}
+  // a reader the caller keeps open (the run's own input reader)
+  explicit FrameReader(io::Hdf5Reader& reader) : reader_(&reader), slides_(reader.header().skeleton) {}
   const engine::MotionHeader& header() const { return reader_->header(); }
   // the engine's rotations of a frame (wxyz): a robot's slides on their charts, so FK moves them
   const float* rotations(std::int64_t frame) {
+    if (const auto hit = fetched_.find(frame); hit != fetched_.end()) return hit->second.data();
     read(frame, 1);
     return block_.local_rotation.data();
+  }
+  // reads these frames at once for rotations() to serve: each inflates its own chunk of a deflated file,
+  // so they are finished on the workers (started in frame order, as the pipeline's source wants them)
+  void prefetch(std::vector<std::int64_t> frames) {
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    std::vector<engine::FrameBlock> blocks(frames.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) reader_->start_read(frames[i], 1, blocks[i]);
+    tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t i) { reader_->finish_read(blocks[i]); });
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      slides_.put_on(blocks[i], kept_);
+      fetched_[frames[i]] = std::move(blocks[i].local_rotation);
+    }
   }
   // frames [begin, begin + count), wxyz as rotations() gives them, and their root translations
   void range(std::int64_t begin, std::int64_t count, std::vector<float>& rotations, std::vector<float>& root) {
@@ -297,10 +202,12 @@ class FrameReader {
     reader_->read(begin, count, block_);
     slides_.put_on(block_, kept_);
   }
-  std::unique_ptr<io::Hdf5Reader> reader_;
+  std::unique_ptr<io::Hdf5Reader> owned_;
+  io::Hdf5Reader* reader_;
   engine::SlideCharts slides_;
   std::vector<float> kept_;
   engine::FrameBlock block_;
+  std::map<std::int64_t, std::vector<float>> fetched_;  // by prefetch()
 };
 
 int clip_of(const engine::MotionHeader& h, std::int64_t frame) {
@@ -404,7 +311,9 @@ ReportModel gather_report(const GatherOptions& o) {
   m.original = o.original;
   const io::StoredStats s = io::read_stored_stats(o.file, io::FrameColumns::shape_only);
   const io::Provenance provenance = io::read_provenance(o.file);
-  const FramePass pass = stream_frames(o.file, s.header, o.timeline_buckets);
+  if (o.frame_pass != nullptr && o.frame_pass->buckets != o.timeline_buckets)
+    throw std::logic_error("gather_report: the frame pass was built for another timeline length");
+  const FramePass pass = o.frame_pass != nullptr ? std::move(*o.frame_pass) : stream_frame_pass(o.file, s.header, o.timeline_buckets);
   engine::Params params;
   (void)io::apply_provenance_params(provenance, params);
   m.command = provenance.command();
@@ -444,7 +353,8 @@ ReportModel gather_report(const GatherOptions& o) {
   // where before and after poses come from: the original, and the file itself when it holds frames
   std::unique_ptr<FrameReader> before_frames, after_frames;
   if (!o.original.empty()) {
-    before_frames = std::make_unique<FrameReader>(o.original);
+    before_frames = o.original_reader != nullptr ? std::make_unique<FrameReader>(*o.original_reader)
+                                                  : std::make_unique<FrameReader>(o.original);
     check_same_motion(header, before_frames->header(), o.file, o.original);
   }
   if (s.has_frames) {
@@ -455,6 +365,18 @@ ReportModel gather_report(const GatherOptions& o) {
   if (!before_frames)
     m.notes.push_back("poses before repair and each clip's worst pair need the original frames: give --original IN.h5");
   if (m.repaired && !after_frames) m.notes.push_back(o.file + " holds no frames: poses after repair are not shown");
+
+  // the sampled frames, read at once: each clip's deepest (for its worst pair) and the deepest frames
+  const std::vector<std::size_t> deepest = pick_deepest(pass.colliding, o.deepest_frames);
+  std::vector<std::int64_t> deepest_frames;
+  for (const std::size_t i : deepest) deepest_frames.push_back(pass.colliding.frame[i]);
+  if (before_frames) {
+    std::vector<std::int64_t> wanted = deepest_frames;
+    for (std::size_t k = 0; k < header.clips.size(); ++k)
+      if (header.clips[k].length > 0 && s.clips.colliding_before[k] > 0) wanted.push_back(header.clips[k].start + pass.deepest[k]);
+    before_frames->prefetch(std::move(wanted));
+  }
+  if (after_frames) after_frames->prefetch(deepest_frames);
 
   // clips: table rows and timelines
   for (std::size_t k = 0; k < header.clips.size(); ++k) {
@@ -486,7 +408,7 @@ ReportModel gather_report(const GatherOptions& o) {
   }
 
   // the deepest frames, before and after
-  for (const std::size_t i : pick_deepest(pass.colliding, o.deepest_frames)) {
+  for (const std::size_t i : deepest) {
     const std::int64_t f = pass.colliding.frame[i];
     DeepFrame d;
     d.frame = f;

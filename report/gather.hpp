@@ -9,12 +9,25 @@
 
 namespace declash::report {
 
+struct FramePass;
+
+}  // namespace declash::report
+namespace declash::io {
+class Hdf5Reader;
+}  // namespace declash::io
+namespace declash::report {
+
 struct GatherOptions {
   std::string file;          // the check or repair output
   std::string original;      // the input it was made from, or empty
   int deepest_frames = 12;   // stick-figure frames (fewer when fewer frames collide)
   int timeline_buckets = 240;
   int jitter_samples = 48;   // changed stretches whose jitter is measured (evenly spread over all of them)
+  // the per-frame columns' pass, when the run that wrote the file built it as it wrote (moved from; built
+  // with timeline_buckets): then no per-frame column is read
+  FramePass* frame_pass = nullptr;
+  // the original, already open (the run's own input reader), instead of opening `original` again
+  io::Hdf5Reader* original_reader = nullptr;
 };
 
 // Throws io::Error naming the file and dataset when a file is not a declash output or does not match

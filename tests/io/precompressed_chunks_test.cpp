@@ -92,9 +92,10 @@ TEST(PrecompressedChunks, RepairedFileIsTheSameWhetherWorkersDeflatedOrNot) {
         const std::string workers = bytes_of(dir.file("workers.h5")), libhdf5 = bytes_of(dir.file("libhdf5.h5"));
         ASSERT_GT(workers.size(), 10000u);
         EXPECT_TRUE(workers == libhdf5) << "the files differ";
-        // 641 frames in shards of whole chunks: every whole quaternion chunk was found (40 of 16 frames,
-        // 91 of 7); the short last one was deflated by zlib when libhdf5 asked
-        EXPECT_EQ(after.found - before.found, chunk == 16 ? 40 : 91);
+        // 641 frames in shards of whole chunks: every whole chunk of local_rotation and root_translation
+        // was found (40 of 16 frames, 91 of 7, each); the short last ones were deflated by zlib when
+        // libhdf5 asked
+        EXPECT_EQ(after.found - before.found, 2 * (chunk == 16 ? 40 : 91));
         EXPECT_EQ(alone.found, after.found);  // without prepare(), libhdf5 compressed everything itself
         EXPECT_GT(alone.compressed, after.compressed);
       }
