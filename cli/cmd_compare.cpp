@@ -29,6 +29,7 @@
 #include "io/hdf5_preflight.hpp"
 #include "io/hdf5_reader.hpp"
 #include "io/provenance.hpp"
+#include "io/stats_reader.hpp"
 
 namespace declash::cli {
 namespace {
@@ -174,8 +175,10 @@ void read_all(io::Hdf5Reader& reader, engine::FrameBlock& block) {
   reader.read(0, reader.header().num_frames, block);
 }
 
-// The collision model to judge with: the repair's recorded one, overridden by the flags given.
-engine::Params collision_model(const CompareOptions& o, const io::Provenance& provenance, const std::string& repaired) {
+// The collision model to judge with: the repair's recorded one, overridden by the flags given (then
+// *overridden is set: the repair's own pair list no longer applies).
+engine::Params collision_model(const CompareOptions& o, const io::Provenance& provenance, const std::string& repaired,
+                               bool* overridden) {
   engine::Params params;
   const std::vector<std::string> recorded = io::apply_provenance_params(provenance, params);
   const engine::Params from_repair = params;
@@ -183,11 +186,15 @@ engine::Params collision_model(const CompareOptions& o, const io::Provenance& pr
     if (o.command->get_option(m.flag)->count() == 0) continue;
     m.copy(o.params, params);
     const bool was_recorded = std::find(recorded.begin(), recorded.end(), m.field) != recorded.end();
+    if (m.text(params) != m.text(from_repair)) *overridden = true;
     if (was_recorded && m.text(params) != m.text(from_repair))
       spdlog::warn("{} {} overrides the {} {} that {} records: the repair is judged with a model it did not use", m.flag,
                    m.text(params), m.field, m.text(from_repair), repaired);
   }
-  if (recorded.empty()) spdlog::warn("{} records no repair parameters; comparing with the flags given (or defaults)", repaired);
+  if (recorded.empty()) {
+    spdlog::warn("{} records no repair parameters; comparing with the flags given (or defaults)", repaired);
+    *overridden = true;
+  }
   return params;
 }
 
@@ -247,10 +254,19 @@ void run(CompareOptions& o) {
   const engine::MotionHeader& header = swapped ? second.header() : first.header();
   const engine::FrameBlock& before = swapped ? second_frames : first_frames;
   const engine::FrameBlock& after = swapped ? first_frames : second_frames;
-  const engine::Params params = collision_model(o, swapped ? first_provenance : second_provenance, named.repaired);
+  bool overridden = false;
+  const engine::Params params = collision_model(o, swapped ? first_provenance : second_provenance, named.repaired, &overridden);
 
-  const engine::Skeleton base = engine::build_skeleton(header.skeleton, params);
-  const std::vector<engine::Skeleton> skeletons = engine::build_clip_skeletons(header, params);
+  // the repair's shapes (its /skeleton holds the radii it used, --shapes included) and, unless a flag
+  // changed the model, the pairs it tested (/stats/pairs: its rules also depend on its data and flags)
+  const engine::MotionHeader& model = swapped ? first.header() : second.header();
+  engine::Skeleton base = engine::build_skeleton(model.skeleton, params);
+  std::vector<engine::Skeleton> skeletons = engine::build_clip_skeletons(model, params);
+  if (!overridden) {
+    const io::StoredStats stored = io::read_stored_stats(named.repaired, io::FrameColumns::shape_only);
+    io::use_stored_pairs(base, stored.pairs, named.repaired);
+    for (engine::Skeleton& clip : skeletons) io::use_stored_pairs(clip, stored.pairs, named.repaired);
+  }
   std::vector<engine::ClipRange> clips;
   for (std::size_t k = 0; k < header.clips.size(); ++k)
     clips.push_back({&skeletons[k], header.clips[k].start, header.clips[k].length});

@@ -264,4 +264,22 @@ StoredStats read_stored_stats(const std::string& path, FrameColumns frame_column
   return s;
 }
 
+void use_stored_pairs(engine::Skeleton& skel, const PairStatsColumns& pairs, const std::string& path) {
+  skel.sphere_pairs.clear();
+  skel.capsule_pairs.clear();
+  for (std::size_t k = 0; k < pairs.name.size(); ++k) {
+    const std::int32_t a = pairs.a[k], b = pairs.b[k];
+    const std::string pair = "pair " + std::to_string(k) + " (" + pairs.name[k] + ")";
+    if (pairs.capsule[k] == 0) {
+      if (!skel.capsule_pairs.empty())
+        throw Error(ErrorKind::bad_data, path + ":/stats/pairs/kind: " + pair + " is a sphere pair after a capsule pair");
+      skel.sphere_pairs.push_back({a, b});
+      continue;
+    }
+    if (skel.joint_parent[static_cast<std::size_t>(a)] < 0 || skel.joint_parent[static_cast<std::size_t>(b)] < 0)
+      throw Error(ErrorKind::bad_data, path + ":/stats/pairs/a: " + pair + " is a capsule of the root, which has no bone");
+    skel.capsule_pairs.push_back({a, b});
+  }
+}
+
 }  // namespace declash::io

@@ -12,6 +12,7 @@
 
 #include "engine/frame_stats.hpp"
 #include "engine/pipeline/motion.hpp"
+#include "engine/skeleton.hpp"
 
 namespace declash::io {
 
@@ -74,6 +75,12 @@ enum class FrameColumns {
   chunk_index,  // also each one's chunk index walked (H5Dget_num_chunks parses every index node): what the
                 // preflight child parses before the report reads them
 };
+
+// Replaces skel's pair tables with the pairs a run tested, as /stats/pairs of the file at path lists
+// them (spheres, then capsules, in index order): a run's pair rules also depend on its data (rigid pairs
+// found in sampled frames) and flags (--exclude-pair, --pairs), which /provenance does not hold in full.
+// Throws io::Error (bad data) naming the dataset for a list out of that order or a capsule of the root.
+void use_stored_pairs(engine::Skeleton& skel, const PairStatsColumns& pairs, const std::string& path);
 
 // Everything above from the file at path. Throws io::Error (bad_data) naming the dataset when a column
 // is missing or has the wrong class or length; missing_input when the file cannot be read.

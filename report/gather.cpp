@@ -322,12 +322,11 @@ ReportModel gather_report(const GatherOptions& o) {
   add_headline(m, s, provenance, pass);
 
   const engine::MotionHeader& header = s.header;
-  const engine::Skeleton base = engine::build_skeleton(header.skeleton, params);
-  const std::vector<engine::Skeleton> clip_skeletons = engine::build_clip_skeletons(header, params);
-  if (static_cast<std::size_t>(base.num_pairs()) != s.pairs.name.size())
-    throw io::Error(io::ErrorKind::bad_data, o.file + ":/stats/pairs/name: " + std::to_string(s.pairs.name.size()) +
-                                                 " pairs, but the collision model its /provenance records has " +
-                                                 std::to_string(base.num_pairs()));
+  engine::Skeleton base = engine::build_skeleton(header.skeleton, params);
+  std::vector<engine::Skeleton> clip_skeletons = engine::build_clip_skeletons(header, params);
+  // the pairs the run tested (its rules depend on its data and flags, which /provenance does not hold in full)
+  io::use_stored_pairs(base, s.pairs, o.file);
+  for (engine::Skeleton& clip : clip_skeletons) io::use_stored_pairs(clip, s.pairs, o.file);
 
   // the skeleton at rest (identity rotations), root at the origin
   const auto joints = static_cast<std::size_t>(header.num_joints());

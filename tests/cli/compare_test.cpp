@@ -48,6 +48,22 @@ TEST_F(Compare, AgreesWithTheRepairStatistics) {
   }
 }
 
+TEST_F(Compare, JudgesWithThePairsTheRepairTested) {
+  // excluded pairs are in no model /provenance records: compare takes the repair's /stats/pairs, so the
+  // knee-ankle collisions the repair was told to leave do not count as left over
+  ASSERT_EQ(run({"repair", file("in.h5"), "-o", file("x.h5"), "--exclude-pair", "*Knee* *Ankle*", "--json", file("x.json"),
+                 "-q"}).exit_code, 0);
+  const ProcessResult r = run({"compare", file("in.h5"), file("x.h5"), "--json", file("x.cmp.json"), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string cmp = read_bytes(file("x.cmp.json")), rep = read_bytes(file("x.json"));
+  for (const char* key : {"colliding_frames_before", "colliding_frames_after", "colliding_within_0p1mm"})
+    EXPECT_EQ(json_field(cmp, key), json_field(rep, key)) << key;
+  // a flag that changes the model judges with the pairs the flags give, all of them
+  const ProcessResult all = run({"compare", file("in.h5"), file("x.h5"), "--rho", "0.041", "--json", file("x.rho.json"), "-q"});
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  EXPECT_GT(json_field(read_bytes(file("x.rho.json")), "colliding_frames_after"), json_field(rep, "colliding_frames_after"));
+}
+
 TEST_F(Compare, FileAgainstItselfChangesNothing) {
   const ProcessResult r = run({"compare", file("in.h5"), file("in.h5"), "--json", file("self.json"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -53,6 +53,18 @@ TEST_F(RunReport, ChecksPageIsTheReportCommandsPage) {
   EXPECT_EQ(read_bytes(file("c.html")), read_bytes(file("c.later.html")));
 }
 
+TEST_F(RunReport, TakesThePairsTheRunTested) {
+  // an excluded pair is in no collision model /provenance records: the page uses /stats/pairs' own list
+  const ProcessResult r = run({"repair", file("in.h5"), "-o", file("x.h5"), "--exclude-pair", "L_Wrist R_Wrist",
+                               "--exclude-pair", "*Knee* *Ankle*", "--report", file("x.html"), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  ASSERT_EQ(run({"report", file("x.h5"), "--original", file("in.h5"), "-o", file("x.later.html"), "-q"}).exit_code, 0);
+  const std::string html = read_bytes(file("x.html"));
+  EXPECT_EQ(html, read_bytes(file("x.later.html")));
+  EXPECT_EQ(html.find("L_Wrist ~ R_Wrist"), std::string::npos);
+  EXPECT_NE(html.find("Deepest frames"), std::string::npos);
+}
+
 TEST_F(RunReport, RefusesBeforeComputingAnything) {
   // a check without --frames-out has no tables to read back
   ProcessResult r = run({"check", file("in.h5"), "--report", file("none.html")});
