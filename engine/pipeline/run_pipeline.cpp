@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <exception>
 #include <memory>
 #include <numeric>
 
@@ -38,6 +39,10 @@ struct ShardSlot {
   std::vector<std::int64_t> hits_before;
   std::vector<std::int64_t> hits_after;
   BroadphaseCounters broadphase;
+  // what the parallel stage threw for this shard (bad data found in finish_read, a refused written
+  // frame), thrown again by the write stage: in frame order, so the first bad shard is the one named
+  // whatever the thread count and timing
+  std::exception_ptr error;
   std::atomic<bool> in_use{false};
 };
 
@@ -331,6 +336,7 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
     ShardSlot& slot = *pool[static_cast<std::size_t>(issued++ % tokens)];
     DECLASH_ASSERT(!slot.in_use.exchange(true));
     slot.begin = next;
+    slot.error = nullptr;
     slot.count = std::min((next / shard + 1) * shard, end_frame) - next;  // on the whole run's shard grid
     next += slot.count;
     const std::int64_t read_begin = std::max<std::int64_t>(0, slot.begin - context);
@@ -341,15 +347,20 @@ RunSummary run_in_arena(FrameSource& source, FrameSink& sink, const Params& para
   };
   auto compute_stage = [&](ShardSlot* slot) -> ShardSlot* {
     const ComputingShard marker(slot->begin, slot->count);  // named in a crash report
-    source.finish_read(slot->frames);
-    hash_core_frames(*slot, header.num_joints());
-    runner.compute(*slot);
-    // on the workers; a check changes no frame and writes none, so only a repair has frames to check
-    if (options.repair) check_written_frames(written_block(*slot), written_stats(*slot), params);
-    sink.prepare(written_block(*slot));
+    try {
+      source.finish_read(slot->frames);
+      hash_core_frames(*slot, header.num_joints());
+      runner.compute(*slot);
+      // on the workers; a check changes no frame and writes none, so only a repair has frames to check
+      if (options.repair) check_written_frames(written_block(*slot), written_stats(*slot), params);
+      sink.prepare(written_block(*slot));
+    } catch (...) {
+      slot->error = std::current_exception();
+    }
     return slot;
   };
   auto write_stage = [&](ShardSlot* slot) {
+    if (slot->error) std::rethrow_exception(slot->error);
     const FrameBlock& block = written_block(*slot);
     const std::vector<FrameStats>& stats = written_stats(*slot);
     sink.write(block, stats);

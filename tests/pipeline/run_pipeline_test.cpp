@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 #include "datasets/generator.hpp"
 #include "engine/batch_engine.hpp"
@@ -116,6 +118,45 @@ TEST(Pipeline, SourceErrorCancelsTheRunAndNeverFinishesTheSink) {
   options.shard_frames = 128;
   EXPECT_THROW(run_pipeline(source, sink, Params{}, options), std::runtime_error);
   EXPECT_FALSE(sink.finished);
+}
+
+// bad data found on the workers (finish_read) in two shards: the later one fails first in time
+class LateFailingSource final : public FrameSource {
+ public:
+  explicit LateFailingSource(const MotionData& data) : inner_(data, 128) {}
+  const MotionHeader& header() const override { return inner_.header(); }
+  std::int64_t chunk_frames() const override { return 128; }
+  void read(std::int64_t begin, std::int64_t count, FrameBlock& out) override { inner_.read(begin, count, out); }
+  void finish_read(FrameBlock& out) const override {
+    if (out.begin == 256) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the shard after it has failed by now
+      throw std::runtime_error("bad frame 300");
+    }
+    if (out.begin == 384) throw std::runtime_error("bad frame 400");
+  }
+
+ private:
+  MemorySource inner_;
+};
+
+TEST(Pipeline, BadDataOnTheWorkersIsReportedInFrameOrder) {
+  // whichever shard fails first in time, the error is the first bad shard's, as a serial run would give
+  const MotionData data = generated(2000, 2, 0.2);
+  for (const int threads : {1, 2, 4}) {
+    SCOPED_TRACE(threads);
+    LateFailingSource source(data);
+    MemorySink sink;
+    PipelineOptions options;
+    options.shard_frames = 128;
+    options.threads = threads;
+    try {
+      run_pipeline(source, sink, Params{}, options);
+      ADD_FAILURE() << "the run went through";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "bad frame 300");
+    }
+    EXPECT_FALSE(sink.finished);
+  }
 }
 
 TEST(InputChecksum, StreamHashDoesNotDependOnHowBytesAreSplit) {
