@@ -114,26 +114,33 @@ def repair(skeleton: Skeleton, rotations: np.ndarray, root_translation: Optional
     return _result(raw, RepairResult)
 
 
+def _path_or_none(path: Optional[str]) -> Optional[str]:
+    return None if path is None else os.fspath(path)
+
+
 def check_file(path: str, frames_out: Optional[str] = None, force: bool = False,
-               progress: Optional[Callable[[int, int], None]] = None, **params: Any) -> dict:
-    """``declash check path [--frames-out F]``: returns the JSON summary as a dict.
+               progress: Optional[Callable[[int, int], None]] = None, report: Optional[str] = None,
+               **params: Any) -> dict:
+    """``declash check path [--frames-out F] [--report PAGE]``: returns the JSON summary as a dict.
 
     progress(done, total) is called after each shard, with the GIL held; raising from it cancels the run.
+    report: also write the HTML report there (needs frames_out), the page ``declash report`` would make.
     """
-    return json.loads(_declash._check_file(os.fspath(path), None if frames_out is None else os.fspath(frames_out),
-                                          force, progress, **params))
+    return json.loads(_declash._check_file(os.fspath(path), _path_or_none(frames_out), _path_or_none(report), force,
+                                          progress, **params))
 
 
 def repair_file(input: str, output: str, force: bool = False,
                 progress: Optional[Callable[[int, int], None]] = None, method: str = "separate",
-                **params: Any) -> dict:
-    """``declash repair input -o output``: the same bytes as the CLI; returns the JSON summary as a dict.
+                report: Optional[str] = None, **params: Any) -> dict:
+    """``declash repair input -o output [--report PAGE]``: the same bytes as the CLI; returns the JSON summary.
 
     An existing output needs force=True (declash.IOError otherwise); an output that is the input is a
-    UsageError. The output appears under its name only when complete.
+    UsageError. The output appears under its name only when complete. report: also write the HTML report
+    of the repair there, the page ``declash report output --original input`` would make.
     """
-    return json.loads(_declash._repair_file(os.fspath(input), os.fspath(output), force, progress, method=method,
-                                           **params))
+    return json.loads(_declash._repair_file(os.fspath(input), os.fspath(output), _path_or_none(report), force, progress,
+                                           method=method, **params))
 
 
 class DeclashFile:

@@ -26,12 +26,13 @@ namespace py = pybind11;
 namespace declash::python {
 namespace {
 
-std::string run_file(RunKind kind, const std::string& input, const std::string& output, bool force,
-                     const py::object& progress, const py::kwargs& params) {
+std::string run_file(RunKind kind, const std::string& input, const std::string& output, const std::string& report,
+                     bool force, const py::object& progress, const py::kwargs& params) {
   cli::FileRun request;
   request.repair = kind == RunKind::repair;
   request.input = input;
   request.output = output;
+  request.report = report;
   request.force = force;
   PythonRunOptions options = run_options_from_kwargs(params, kind);
   request.run = std::move(options.run);
@@ -117,16 +118,20 @@ class File {
 void bind_files(py::module_& m) {
   m.def(
       "_check_file",
-      [](const std::string& input, const std::optional<std::string>& frames_out, bool force, const py::object& progress,
-         const py::kwargs& params) {
-        return run_file(RunKind::check, input, frames_out.value_or(""), force, progress, params);
+      [](const std::string& input, const std::optional<std::string>& frames_out, const std::optional<std::string>& report,
+         bool force, const py::object& progress, const py::kwargs& params) {
+        return run_file(RunKind::check, input, frames_out.value_or(""), report.value_or(""), force, progress, params);
       },
-      py::arg("input"), py::arg("frames_out") = py::none(), py::arg("force") = false, py::arg("progress") = py::none());
+      py::arg("input"), py::arg("frames_out") = py::none(), py::arg("report") = py::none(), py::arg("force") = false,
+      py::arg("progress") = py::none());
   m.def(
       "_repair_file",
-      [](const std::string& input, const std::string& output, bool force, const py::object& progress,
-         const py::kwargs& params) { return run_file(RunKind::repair, input, output, force, progress, params); },
-      py::arg("input"), py::arg("output"), py::arg("force") = false, py::arg("progress") = py::none());
+      [](const std::string& input, const std::string& output, const std::optional<std::string>& report, bool force,
+         const py::object& progress, const py::kwargs& params) {
+        return run_file(RunKind::repair, input, output, report.value_or(""), force, progress, params);
+      },
+      py::arg("input"), py::arg("output"), py::arg("report") = py::none(), py::arg("force") = false,
+      py::arg("progress") = py::none());
 
   py::class_<File>(m, "_File")
       .def(py::init<const std::string&>(), py::arg("path"))

@@ -35,6 +35,20 @@ def test_check_file_summary_equals_the_cli_json(corpus, tmp_path):
         assert got[key] == expected[key]
 
 
+def test_report_is_the_clis_page(corpus, tmp_path):
+    # the same output and page names (the page names its files), made by the CLI and then from Python
+    out, page = tmp_path / "r.h5", tmp_path / "r.html"
+    run_cli("repair", corpus, "-o", out, "--report", page, "-q")
+    cli_page = page.read_bytes()
+    declash.repair_file(str(corpus), str(out), report=str(page), force=True)
+    assert page.read_bytes() == cli_page
+    assert b"Deepest frames" in cli_page
+    with pytest.raises(declash.UsageError):
+        declash.check_file(str(corpus), report=str(tmp_path / "check.html"))  # a check's page needs frames_out
+    declash.check_file(str(corpus), frames_out=str(tmp_path / "s.h5"), report=str(tmp_path / "check.html"))
+    assert b"Clips" in (tmp_path / "check.html").read_bytes()
+
+
 def test_outputs_are_guarded_as_on_the_command_line(corpus, tmp_path):
     out = tmp_path / "r.h5"
     declash.repair_file(str(corpus), str(out), method="seed", steps=5)
