@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "datasets/generator.hpp"
@@ -149,12 +150,18 @@ TEST(Pipeline, BadDataOnTheWorkersIsReportedInFrameOrder) {
     PipelineOptions options;
     options.shard_frames = 128;
     options.threads = threads;
-    try {
-      run_pipeline(source, sink, Params{}, options);
-      ADD_FAILURE() << "the run went through";
-    } catch (const std::runtime_error& e) {
-      EXPECT_STREQ(e.what(), "bad frame 300");
+    std::string message = "the run went through";
+    {
+      // fresh workers, joined before the message is looked at (as fixtures::run_all, for ThreadSanitizer)
+      tbb::task_scheduler_handle workers{tbb::attach{}};
+      try {
+        run_pipeline(source, sink, Params{}, options);
+      } catch (const std::runtime_error& e) {
+        message = e.what();
+      }
+      (void)tbb::finalize(workers, std::nothrow);
     }
+    EXPECT_EQ(message, "bad frame 300");
     EXPECT_FALSE(sink.finished);
   }
 }
