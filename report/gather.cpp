@@ -177,9 +177,11 @@ class FrameReader {
     read(frame, 1);
     return block_.local_rotation.data();
   }
-  // reads these frames at once for rotations() to serve: each inflates its own chunk of a deflated file,
-  // so they are finished on the workers (started in frame order, as the pipeline's source wants them)
+  // reads these frames at once for rotations() to serve (instead of the ones fetched before): each
+  // inflates its own chunk of a deflated file, so they are finished on the workers (started in frame
+  // order, as the pipeline's source wants them)
   void prefetch(std::vector<std::int64_t> frames) {
+    fetched_.clear();
     std::sort(frames.begin(), frames.end());
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
     std::vector<engine::FrameBlock> blocks(frames.size());
@@ -365,20 +367,15 @@ ReportModel gather_report(const GatherOptions& o) {
     m.notes.push_back("poses before repair and each clip's worst pair need the original frames: give --original IN.h5");
   if (m.repaired && !after_frames) m.notes.push_back(o.file + " holds no frames: poses after repair are not shown");
 
-  // the sampled frames, read at once: each clip's deepest (for its worst pair) and the deepest frames
-  const std::vector<std::size_t> deepest = pick_deepest(pass.colliding, o.deepest_frames);
-  std::vector<std::int64_t> deepest_frames;
-  for (const std::size_t i : deepest) deepest_frames.push_back(pass.colliding.frame[i]);
-  if (before_frames) {
-    std::vector<std::int64_t> wanted = deepest_frames;
-    for (std::size_t k = 0; k < header.clips.size(); ++k)
-      if (header.clips[k].length > 0 && s.clips.colliding_before[k] > 0) wanted.push_back(header.clips[k].start + pass.deepest[k]);
-    before_frames->prefetch(std::move(wanted));
-  }
-  if (after_frames) after_frames->prefetch(deepest_frames);
-
   // clips: table rows and timelines
+  constexpr std::size_t kPrefetchClips = 1024;  // clips whose deepest frames are read at once (memory stays small)
   for (std::size_t k = 0; k < header.clips.size(); ++k) {
+    if (before_frames && k % kPrefetchClips == 0) {
+      std::vector<std::int64_t> wanted;  // each clip's deepest frame, for its worst pair
+      for (std::size_t j = k; j < std::min(header.clips.size(), k + kPrefetchClips); ++j)
+        if (header.clips[j].length > 0 && s.clips.colliding_before[j] > 0) wanted.push_back(header.clips[j].start + pass.deepest[j]);
+      before_frames->prefetch(std::move(wanted));
+    }
     const engine::ClipInfo& c = header.clips[k];
     ClipRow row;
     row.name = c.name;
@@ -406,7 +403,12 @@ ReportModel gather_report(const GatherOptions& o) {
     m.clips.push_back(std::move(row));
   }
 
-  // the deepest frames, before and after
+  // the deepest frames, before and after, read at once
+  const std::vector<std::size_t> deepest = pick_deepest(pass.colliding, o.deepest_frames);
+  std::vector<std::int64_t> deepest_frames;
+  for (const std::size_t i : deepest) deepest_frames.push_back(pass.colliding.frame[i]);
+  if (before_frames) before_frames->prefetch(deepest_frames);
+  if (after_frames) after_frames->prefetch(deepest_frames);
   for (const std::size_t i : deepest) {
     const std::int64_t f = pass.colliding.frame[i];
     DeepFrame d;
