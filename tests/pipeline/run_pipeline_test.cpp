@@ -117,7 +117,12 @@ TEST(Pipeline, SourceErrorCancelsTheRunAndNeverFinishesTheSink) {
   PipelineOptions options;
   options.repair = true;
   options.shard_frames = 128;
-  EXPECT_THROW(run_pipeline(source, sink, Params{}, options), std::runtime_error);
+  {
+    // fresh workers, joined after the run (as fixtures::run_all, for ThreadSanitizer)
+    tbb::task_scheduler_handle workers{tbb::attach{}};
+    EXPECT_THROW(run_pipeline(source, sink, Params{}, options), std::runtime_error);
+    (void)tbb::finalize(workers, std::nothrow);
+  }
   EXPECT_FALSE(sink.finished);
 }
 
