@@ -186,8 +186,9 @@ engine::Params collision_model(const CompareOptions& o, const io::Provenance& pr
     if (o.command->get_option(m.flag)->count() == 0) continue;
     m.copy(o.params, params);
     const bool was_recorded = std::find(recorded.begin(), recorded.end(), m.field) != recorded.end();
-    if (m.text(params) != m.text(from_repair)) *overridden = true;
-    if (was_recorded && m.text(params) != m.text(from_repair))
+    const bool changed = m.text(params) != m.text(from_repair);
+    if (changed) *overridden = true;
+    if (was_recorded && changed)
       spdlog::warn("{} {} overrides the {} {} that {} records: the repair is judged with a model it did not use", m.flag,
                    m.text(params), m.field, m.text(from_repair), repaired);
   }

@@ -55,8 +55,6 @@ float stat_value(const engine::FrameStats& s, int column) {
   }
 }
 
-hid_t stat_file_type(int column) { return column == kSteps ? H5T_STD_I32LE : column == kStatus ? H5T_STD_U8LE : H5T_IEEE_F32LE; }
-
 // How the workers may deflate one dataset's chunks ahead for libhdf5's deflate filter: on when its
 // filters are deflate, after a shuffle or alone, over chunks of whole frames whose bytes are the memory
 // values write() hands libhdf5 (a little-endian file type of the same size: no conversion)
@@ -94,10 +92,15 @@ void precompress_whole_chunks(const ChunkPlan& plan, std::uint64_t owner, std::i
   if (!plan.on || count <= 0) return;
   const std::int64_t c = plan.chunk_frames, end = begin + count;
   for (std::int64_t first = (begin + c - 1) / c * c; first + c <= end && first + c <= frames; first += c) {
-    std::vector<unsigned char> bytes(static_cast<std::size_t>(c) * frame_bytes);
+    // a shuffled chunk is filled into this thread's reused buffer and shuffled into the store's own; an
+    // unshuffled one is filled straight into the buffer the store keeps
+    thread_local std::vector<unsigned char> unshuffled;
+    std::vector<unsigned char> kept;
+    std::vector<unsigned char>& bytes = plan.shuffle ? unshuffled : kept;
+    bytes.resize(static_cast<std::size_t>(c) * frame_bytes);
     fill(first, c, bytes.data());
     precompress_chunk(owner, plan.level,
-                      plan.shuffle ? hdf5_shuffled(bytes.data(), bytes.size(), plan.element_bytes) : std::move(bytes));
+                      plan.shuffle ? hdf5_shuffled(bytes.data(), bytes.size(), plan.element_bytes) : std::move(kept));
   }
 }
 
@@ -481,7 +484,7 @@ void Hdf5Writer::Impl::create_stat_columns() {
   const Handle space = h5::check_handle(H5Screate_simple(1, &frames, &max_dims), kWrite, path, "cannot create a dataspace");
   const Handle plist = frame_dcpl(1, &chunk);
   for (int c = 0; c < kStatColumns; ++c) {
-    const hid_t type = stat_file_type(c);
+    const hid_t type = c == kSteps ? H5T_STD_I32LE : c == kStatus ? H5T_STD_U8LE : H5T_IEEE_F32LE;
     const std::string object = std::string("/stats/frames/") + kStatNames[c];
     stat_columns[c] = h5::check_handle(
         H5Dcreate2(group.get(), kStatNames[c], type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), kWrite,
